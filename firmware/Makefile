@@ -4,7 +4,8 @@
 #   make                  build/stm32f3discovery/imufuse.{elf,bin}, print flash/RAM use
 #   make qemu             build/qemu_mps2/imufuse.elf (QEMU mps2-an386)
 #   make test PYTHON=...  build both images, run tests/python/test_firmware_qemu.py on QEMU
-#   make bench PYTHON=... instruction counts per filter update under QEMU (bench/mcu)
+#   make bench PYTHON=... instruction counts per filter update under QEMU (bench/mcu),
+#                         with the textbook anchors and x-io Fusion (fetched by run.py)
 #   make flash            write the F3 image with st-flash (see docs/firmware.md)
 #
 # Every core/src/*.c is compiled in (float, IMUFUSE_DOUBLE=0), with the same
@@ -53,20 +54,42 @@ objects = $(patsubst $(ROOT)/%.c,$(BUILD)/$(1)/%.o,$(2))
 
 F3_OBJECTS := $(call objects,stm32f3discovery,$(CORE_SOURCES) $(PROTOCOL_SOURCES) $(APP_SOURCES) $(STARTUP_SOURCES) $(F3_SOURCES))
 QEMU_OBJECTS := $(call objects,qemu_mps2,$(CORE_SOURCES) $(PROTOCOL_SOURCES) $(APP_SOURCES) $(STARTUP_SOURCES) $(QEMU_SOURCES))
-BENCH_OBJECTS := $(call objects,bench,$(CORE_SOURCES) $(STARTUP_SOURCES) $(ROOT)/bench/mcu/harness.c \
-                   $(ROOT)/bench/mcu/vectors_bench.c \
-                   $(ROOT)/firmware/board/qemu_mps2/semihosting.c $(ROOT)/firmware/board/qemu_mps2/replay.c)
+BENCH_DIR := $(ROOT)/bench/mcu
+# The harness and the textbook Madgwick/Mahony anchors (bench/mcu/anchors).
+BENCH_SOURCES := $(BENCH_DIR)/harness.c $(BENCH_DIR)/vectors_bench.c $(wildcard $(BENCH_DIR)/anchors/textbook_*.c) \
+                 $(ROOT)/firmware/board/qemu_mps2/semihosting.c $(ROOT)/firmware/board/qemu_mps2/replay.c
+BENCH_OBJECTS := $(call objects,bench,$(CORE_SOURCES) $(STARTUP_SOURCES) $(BENCH_SOURCES))
 
 F3_ELF := $(BUILD)/stm32f3discovery/imufuse.elf
 QEMU_ELF := $(BUILD)/qemu_mps2/imufuse.elf
 BENCH_ELF := $(BUILD)/bench/bench.elf
 
-.PHONY: all f3 qemu bench-image test bench flash size clean check-toolchain
+# The bench image with x-io Fusion added as a measured peer: the same objects,
+# the harness built with BENCH_WITH_FUSION=1, our adapter, and Fusion's own
+# sources from BENCH_FUSION_SOURCE (the Fusion/ folder of the imufusion source
+# package, which bench/mcu/run.py fetches and unpacks into the build
+# directory: third-party code, never in the repository).
+BENCH_FUSION_SOURCE ?=
+BENCH_FUSION_BUILD := $(BUILD)/bench_fusion
+BENCH_FUSION_ELF := $(BENCH_FUSION_BUILD)/bench_fusion.elf
+BENCH_FUSION_FLAGS = -DBOARD_QEMU_MPS2=1 -DBENCH_WITH_FUSION=1 -isystem $(BENCH_FUSION_SOURCE)
+BENCH_FUSION_LIBRARY_OBJECTS = $(patsubst $(BENCH_FUSION_SOURCE)/%.c,$(BENCH_FUSION_BUILD)/Fusion/%.o,\
+                                 $(wildcard $(BENCH_FUSION_SOURCE)/*.c))
+BENCH_FUSION_OBJECTS = $(filter-out %/bench/mcu/harness.o,$(BENCH_OBJECTS)) $(BENCH_FUSION_BUILD)/harness.o \
+                       $(BENCH_FUSION_BUILD)/fusion_adapter.o $(BENCH_FUSION_LIBRARY_OBJECTS)
+ifneq ($(filter bench-fusion-image,$(MAKECMDGOALS)),)
+ifeq ($(wildcard $(BENCH_FUSION_SOURCE)/FusionAhrs.h),)
+$(error bench-fusion-image: BENCH_FUSION_SOURCE='$(BENCH_FUSION_SOURCE)' is not Fusion's source folder (bench/mcu/run.py fetches it))
+endif
+endif
+
+.PHONY: all f3 qemu bench-image bench-fusion-image test bench flash size clean check-toolchain
 all: f3
 
 f3: check-toolchain $(F3_ELF) $(F3_ELF:.elf=.bin) size
 qemu: check-toolchain $(QEMU_ELF)
 bench-image: check-toolchain $(BENCH_ELF)
+bench-fusion-image: check-toolchain $(BENCH_FUSION_ELF)
 
 check-toolchain:
 	@command -v $(CC) >/dev/null || { echo "firmware: $(CC) not found (apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)" >&2; exit 1; }
@@ -103,6 +126,25 @@ $(BENCH_ELF): $(BENCH_OBJECTS) board/qemu_mps2/mps2_an386.ld board/cortex_m_sect
 	@echo "  LD $@"
 	@$(CC) $(LDFLAGS) -T board/qemu_mps2/mps2_an386.ld -Wl,-Map=$(@:.elf=.map) $(BENCH_OBJECTS) $(LDLIBS) -o $@
 
+$(BENCH_FUSION_BUILD)/harness.o: $(BENCH_DIR)/harness.c
+	@mkdir -p $(dir $@)
+	@echo "  CC [bench_fusion] $(patsubst $(ROOT)/%,%,$<)"
+	@$(CC) $(CFLAGS) $(WARN_FIRMWARE) $(BENCH_FUSION_FLAGS) -c $< -o $@
+$(BENCH_FUSION_BUILD)/fusion_adapter.o: $(BENCH_DIR)/anchors/fusion_adapter.c
+	@mkdir -p $(dir $@)
+	@echo "  CC [bench_fusion] $(patsubst $(ROOT)/%,%,$<)"
+	@$(CC) $(CFLAGS) $(WARN_FIRMWARE) $(BENCH_FUSION_FLAGS) -c $< -o $@
+# Fusion's own files: the same CPU and optimisation flags as ours, without our
+# warnings (not our code).
+$(BENCH_FUSION_BUILD)/Fusion/%.o: $(BENCH_FUSION_SOURCE)/%.c
+	@mkdir -p $(dir $@)
+	@echo "  CC [bench_fusion] Fusion/$(notdir $<)"
+	@$(CC) -std=c99 $(CPU) $(OPT) -I$(BENCH_FUSION_SOURCE) -MMD -MP -c $< -o $@
+
+$(BENCH_FUSION_ELF): $(BENCH_FUSION_OBJECTS) board/qemu_mps2/mps2_an386.ld board/cortex_m_sections.ld
+	@echo "  LD $@"
+	@$(CC) $(LDFLAGS) -T board/qemu_mps2/mps2_an386.ld -Wl,-Map=$(@:.elf=.map) $(BENCH_FUSION_OBJECTS) $(LDLIBS) -o $@
+
 %.bin: %.elf
 	$(OBJCOPY) -O binary $< $@
 
@@ -127,7 +169,7 @@ test: f3 qemu
 
 bench: bench-image
 	@command -v qemu-system-arm >/dev/null || { echo "firmware bench: qemu-system-arm not found" >&2; exit 1; }
-	$(PYTHON) $(ROOT)/bench/mcu/run.py --elf $(abspath $(BENCH_ELF))
+	$(PYTHON) $(ROOT)/bench/mcu/run.py --elf $(abspath $(BENCH_ELF)) --build-dir $(abspath $(BUILD))
 
 flash: $(F3_ELF:.elf=.bin)
 	st-flash --reset write $< 0x08000000

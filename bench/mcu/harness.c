@@ -33,13 +33,21 @@
 #include "imufuse/complementary.h"
 #include "imufuse/madgwick.h"
 #include "imufuse/mahony.h"
+#include "imufuse/tilt.h"
+
+#include "anchors/textbook.h"
+#if BENCH_WITH_FUSION
+#include "anchors/fusion_adapter.h"
+#endif
 
 #define MAX_SAMPLES 2000u
 #define WARMUP_SAMPLES 10u
 #define TRACE_UPDATES 20u
 #define CALIBRATION_ITERATIONS 100000u
 
-static float samples[MAX_SAMPLES][REPLAY_FLOATS_PER_SAMPLE];
+typedef float sample_table[MAX_SAMPLES][REPLAY_FLOATS_PER_SAMPLE];
+
+static sample_table samples;
 static uint32_t sample_count;
 static uint32_t measured_end; /* one past the last measured sample */
 static volatile uint32_t flags_sink;
@@ -61,6 +69,28 @@ static void print_number(uint32_t value)
         value /= 10u;
     } while (value != 0u && i > 0);
     print(&digits[i]);
+}
+
+/* A float as the decimal value of its bits: exact, and no printf. */
+static void print_float_bits(float value)
+{
+    uint32_t bits;
+    memcpy(&bits, &value, sizeof bits);
+    print(" ");
+    print_number(bits);
+}
+
+static void print_quaternion(const char *filter, const char *mode, imufuse_quat q)
+{
+    print("QUATERNION ");
+    print(filter);
+    print(" ");
+    print(mode);
+    print_float_bits(q.w);
+    print_float_bits(q.x);
+    print_float_bits(q.y);
+    print_float_bits(q.z);
+    print("\n");
 }
 
 static void print_result(const char *filter, const char *mode, uint32_t updates, uint32_t ticks)
@@ -125,28 +155,55 @@ void trace_end(void)
 
 /* ---- the measured loops ---- */
 
-static inline imufuse_vec3 gyro_of(uint32_t i)
+static inline imufuse_vec3 gyro_of(sample_table table, uint32_t i)
 {
-    const imufuse_vec3 v = {samples[i][0], samples[i][1], samples[i][2]};
+    const imufuse_vec3 v = {table[i][0], table[i][1], table[i][2]};
     return v;
 }
-static inline imufuse_vec3 accelerometer_of(uint32_t i)
+static inline imufuse_vec3 accelerometer_of(sample_table table, uint32_t i)
 {
-    const imufuse_vec3 v = {samples[i][3], samples[i][4], samples[i][5]};
+    const imufuse_vec3 v = {table[i][3], table[i][4], table[i][5]};
     return v;
 }
-static inline imufuse_vec3 magnetometer_of(uint32_t i)
+static inline imufuse_vec3 magnetometer_of(sample_table table, uint32_t i)
 {
-    const imufuse_vec3 v = {samples[i][6], samples[i][7], samples[i][8]};
+    const imufuse_vec3 v = {table[i][6], table[i][7], table[i][8]};
     return v;
 }
 
 /* The same signature as the filters' updates, doing nothing: the loop
-   around it is the overhead. noinline and an opaque body keep the call. */
+   around it is the overhead that run.py subtracts. The caller must set up
+   every argument for it as for a real update: if GCC could see that the
+   body ignores them, it would drop their set-up (7 loads and 6 stores of
+   the vectors, the magnetometer copy, ..., about 28 instructions a call)
+   and that set-up would be counted as part of every filter's update. A C
+   body that consumes them in an asm statement keeps the set-up but makes
+   GCC spill the vectors to the stack inside the null (10 instructions
+   instead of 2), so the null is written in assembly instead: GCC sees only
+   the prototype, passes everything, and the body is exactly "return 0"
+   (MOVS, BX LR), which run.py counts in the disassembly and adds back, so
+   that filter minus null is the update function's own instructions, from
+   its first to its return. */
 uint32_t null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imufuse_vec3 *mag,
-                     imufuse_real dt) __attribute__((noinline));
-uint32_t null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imufuse_vec3 *mag,
-                     imufuse_real dt)
+                     imufuse_real dt);
+__asm__(".text\n"
+        ".balign 2\n"
+        ".global null_update\n"
+        ".type null_update, %function\n"
+        ".thumb_func\n"
+        "null_update:\n"
+        "    movs r0, #0\n"
+        "    bx lr\n"
+        ".size null_update, . - null_update\n");
+
+/* The same, ignoring its arguments, so that the caller does not set them
+   up: the loop around it is the loop and the bare call, and its difference
+   from null_update's loop is what the harness spends passing the
+   arguments, which run.py reports ("with call"). */
+uint32_t bare_null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imufuse_vec3 *mag,
+                          imufuse_real dt) __attribute__((noinline));
+uint32_t bare_null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imufuse_vec3 *mag,
+                          imufuse_real dt)
 {
     (void)gyr;
     (void)acc;
@@ -156,10 +213,10 @@ uint32_t null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imu
     return 0u;
 }
 
-/* One measured pass of `update_function` over the samples after the warm-up,
-   [WARMUP_SAMPLES, measured_end), the magnetometer given (9D) or NULL (6D).
-   The macro keeps the call direct, as the firmware makes it. */
-#define MEASURE_PASS(name, mode_is_9d, filter_pointer, update_function)                                 \
+/* One measured pass of `update_function` over the samples of `table` after
+   the warm-up, [WARMUP_SAMPLES, measured_end), the magnetometer given (9D)
+   or NULL (6D). The macro keeps the call direct, as the firmware makes it. */
+#define MEASURE_PASS(name, mode_is_9d, table, filter_pointer, update_function)                          \
     do {                                                                                               \
         uint32_t i;                                                                                    \
         uint32_t sum = 0u;                                                                             \
@@ -168,9 +225,9 @@ uint32_t null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imu
         trace_begin();                                                                                 \
         start = systick_now();                                                                         \
         for (i = WARMUP_SAMPLES; i < measured_end; i++) {                                              \
-            const imufuse_vec3 m = magnetometer_of(i);                                                 \
-            sum += update_function(filter_pointer, gyro_of(i), accelerometer_of(i),                    \
-                                   (mode_is_9d) ? &m : NULL, samples[i][10]);                          \
+            const imufuse_vec3 m = magnetometer_of(table, i);                                          \
+            sum += update_function(filter_pointer, gyro_of(table, i), accelerometer_of(table, i),      \
+                                   (mode_is_9d) ? &m : NULL, table[i][10]);                            \
         }                                                                                              \
         end = systick_now();                                                                           \
         trace_end();                                                                                   \
@@ -179,16 +236,59 @@ uint32_t null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imu
     } while (0)
 
 /* Start the filter on the warm-up samples (unmeasured). */
-#define WARM_UP(mode_is_9d, filter_pointer, update_function)                                           \
+#define WARM_UP(mode_is_9d, table, filter_pointer, update_function)                                    \
     do {                                                                                               \
         uint32_t i;                                                                                    \
         for (i = 0; i < WARMUP_SAMPLES; i++) {                                                         \
-            const imufuse_vec3 m = magnetometer_of(i);                                                 \
-            flags_sink = update_function(filter_pointer, gyro_of(i), accelerometer_of(i),              \
-                                         (mode_is_9d) ? &m : NULL, samples[i][10]);                    \
+            const imufuse_vec3 m = magnetometer_of(table, i);                                          \
+            flags_sink = update_function(filter_pointer, gyro_of(table, i), accelerometer_of(table, i), \
+                                         (mode_is_9d) ? &m : NULL, table[i][10]);                      \
         }                                                                                              \
     } while (0)
 
+/* Warm-up, measured pass, and the final orientation (for run.py's check
+   that every filter and anchor tracked the motion). */
+#define MEASURE_FILTER(name, mode_is_9d, table, filter_pointer, update_function, final_quaternion)      \
+    do {                                                                                               \
+        WARM_UP(mode_is_9d, table, filter_pointer, update_function);                                   \
+        MEASURE_PASS(name, mode_is_9d, table, filter_pointer, update_function);                        \
+        print_quaternion(name, (mode_is_9d) ? "9D" : "6D", final_quaternion);                          \
+    } while (0)
+
+/* The anchors start where the core's filters start: the tilt of the first
+   accelerometer sample, heading 0. */
+static imufuse_quat start_orientation(void)
+{
+    return imufuse_tilt_quaternion(accelerometer_of(samples, 0), NULL);
+}
+
+/* The textbook forms (6D: nothing is measured in 9D), with the core's
+   default gains. Every function that holds measured loops measures its own
+   null loops first: each expansion of the loop is compiled on its own. */
+static void measure_textbook(int nine_d, imufuse_real beta, imufuse_real kp) __attribute__((noinline));
+static void measure_textbook(int nine_d, imufuse_real beta, imufuse_real kp)
+{
+    static textbook_madgwick plain_madgwick;
+    static textbook_mahony plain_mahony;
+    static int null_filter;
+    int mode = nine_d;
+    if (nine_d) {
+        return;
+    }
+    /* The loops must not know that the mode is 6D (see measure_mode). */
+    __asm__ volatile("" : "+r"(mode));
+    MEASURE_PASS("null", mode, samples, &null_filter, null_update);
+    MEASURE_PASS("bare_null", mode, samples, &null_filter, bare_null_update);
+    plain_madgwick.quaternion = start_orientation();
+    plain_madgwick.beta = beta;
+    MEASURE_FILTER("textbook_madgwick", mode, samples, &plain_madgwick, textbook_madgwick_update,
+                   plain_madgwick.quaternion);
+    plain_mahony.quaternion = start_orientation();
+    plain_mahony.kp = kp;
+    MEASURE_FILTER("textbook_mahony", mode, samples, &plain_mahony, textbook_mahony_update, plain_mahony.quaternion);
+}
+
+static void measure_mode(int nine_d) __attribute__((noinline));
 static void measure_mode(int nine_d)
 {
     static imufuse_madgwick madgwick;
@@ -197,24 +297,53 @@ static void measure_mode(int nine_d)
     static imufuse_classic classic;
     static int null_filter;
 
-    MEASURE_PASS("null", nine_d, &null_filter, null_update);
+    /* GCC must not learn the mode: a pass where it knows the magnetometer is
+       NULL drops the magnetometer copy from its loop (6 instructions), and
+       that loop would no longer match the null's. */
+    __asm__ volatile("" : "+r"(nine_d));
+    MEASURE_PASS("null", nine_d, samples, &null_filter, null_update);
+    MEASURE_PASS("bare_null", nine_d, samples, &null_filter, bare_null_update);
 
     (void)imufuse_madgwick_init(&madgwick, NULL);
-    WARM_UP(nine_d, &madgwick, imufuse_madgwick_update);
-    MEASURE_PASS("madgwick", nine_d, &madgwick, imufuse_madgwick_update);
-
+    MEASURE_FILTER("madgwick", nine_d, samples, &madgwick, imufuse_madgwick_update, madgwick.output.quaternion);
     (void)imufuse_mahony_init(&mahony, NULL);
-    WARM_UP(nine_d, &mahony, imufuse_mahony_update);
-    MEASURE_PASS("mahony", nine_d, &mahony, imufuse_mahony_update);
-
+    MEASURE_FILTER("mahony", nine_d, samples, &mahony, imufuse_mahony_update, mahony.output.quaternion);
     (void)imufuse_complementary_init(&complementary, NULL);
-    WARM_UP(nine_d, &complementary, imufuse_complementary_update);
-    MEASURE_PASS("complementary", nine_d, &complementary, imufuse_complementary_update);
-
+    MEASURE_FILTER("complementary", nine_d, samples, &complementary, imufuse_complementary_update,
+                   complementary.output.quaternion);
     (void)imufuse_classic_init(&classic, NULL);
-    WARM_UP(nine_d, &classic, imufuse_classic_update);
-    MEASURE_PASS("classic", nine_d, &classic, imufuse_classic_update);
+    MEASURE_FILTER("classic", nine_d, samples, &classic, imufuse_classic_update, classic.output.quaternion);
+    measure_textbook(nine_d, madgwick.settings.beta, mahony.settings.kp);
 }
+
+#if BENCH_WITH_FUSION
+/* The samples in Fusion's units (deg/s, g), converted before its passes. */
+static sample_table fusion_samples;
+
+static void convert_for_fusion(void)
+{
+    uint32_t i;
+    memcpy(fusion_samples, samples, sizeof fusion_samples);
+    for (i = 0; i < sample_count; i++) {
+        fusion_adapter_convert_sample(&fusion_samples[i][0], &fusion_samples[i][3]);
+    }
+}
+
+/* x-io Fusion in both modes, with its own null loops (this function's loop
+   code, compiled separately from measure_mode's). */
+static void measure_fusion(int nine_d) __attribute__((noinline));
+static void measure_fusion(int nine_d)
+{
+    static FusionAhrs fusion;
+    static int null_filter;
+    __asm__ volatile("" : "+r"(nine_d)); /* see measure_mode */
+    MEASURE_PASS("null", nine_d, fusion_samples, &null_filter, null_update);
+    MEASURE_PASS("bare_null", nine_d, fusion_samples, &null_filter, bare_null_update);
+    fusion_adapter_start(&fusion, samples[0][10], start_orientation());
+    MEASURE_FILTER("fusion", nine_d, fusion_samples, &fusion, fusion_adapter_update,
+                   fusion_adapter_quaternion(&fusion));
+}
+#endif
 
 static int load_samples(const char *path)
 {
@@ -260,6 +389,11 @@ int main(void)
     print("\n");
     measure_mode(0);
     measure_mode(1);
+#if BENCH_WITH_FUSION
+    convert_for_fusion();
+    measure_fusion(0);
+    measure_fusion(1);
+#endif
     print("DONE\n");
     semihosting_exit(1);
 }

@@ -4,13 +4,23 @@
 Runs the benchmark image (bench/mcu/harness.c, built by `make -C firmware bench-image`)
 on QEMU's mps2-an386 with `-icount shift=0,sleep=off`: the virtual clock then moves one
 nanosecond per executed instruction, so SysTick readings before and after N updates give
-the instruction count exactly and the same on every run. The loop overhead (the same loop
-around an empty update) is subtracted, and a loop of known length calibrates instructions
-per SysTick count.
+the instruction count exactly and the same on every run. A loop of known length calibrates
+instructions per SysTick count.
+
+What is counted ("instr/update"): the instructions the update function executes, from its
+first instruction to its return, helpers it calls included. The harness measures the same
+loop around an empty update (null_update, written in assembly so that the compiler passes
+it every argument as it does for a filter) and subtracts it; the empty update's own two
+instructions (MOVS, BX LR, counted in the disassembly) are added back. "with call" adds
+what the harness spends passing the arguments (the vectors, dt and the magnetometer
+pointer), measured as the difference between that empty loop and one around an update
+whose arguments the compiler knows are unused (bare_null_update).
 
 A second, short run logs every executed instruction (`-singlestep -d exec,nochain`) between
 the harness's trace markers; from it come the executed VDIV/VSQRT per update (14 cycles
-each on the Cortex-M4, ARM DDI 0439 Table 7-1) and an independent check of the count.
+each on the Cortex-M4, ARM DDI 0439 Table 7-1), an independent check of the count, and a
+check that the loop around every filter executes the same instructions as the loop around
+the empty update (so that the subtraction leaves only the update).
 
 Cycle estimate at 72 MHz (STM32F303, flash at 2 wait states with prefetch):
     cycles = 1.25 x instructions + 13 x (VDIV + VSQRT)
@@ -19,23 +29,33 @@ and 25 % on top for loads/stores (2 cycles, partly pipelined), taken branches (p
 refill) and flash wait states. It is an estimate, not a measurement; only a board with DWT
 CYCCNT can give cycles.
 
+Anchors, measured in the same loop: the textbook 6D Madgwick and Mahony updates
+(bench/mcu/anchors, written from the papers, no input checks) and x-io Fusion (the source
+of the imufusion package installed in this Python, fetched with pip into the build
+directory, built with the same flags; never part of the repository). The final orientation
+of every filter and anchor is compared with the recording's optical reference, to show that
+each one tracked the motion it was timed on.
+
 Code size per filter: the .text sections of the filter's own object file in the image's
 linker map (-ffunction-sections: static helpers included); the shared quaternion/vector
 code is listed once.
 
-Usage: run.py --elf firmware/build/bench/bench.elf [--samples 1000]
+Usage: run.py --elf firmware/build/bench/bench.elf [--build-dir firmware/build] [--samples 1000]
 """
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import os
 import re
 import shutil
 import struct
 import subprocess
 import sys
+import tarfile
 import tempfile
 from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -45,15 +65,57 @@ CLOCK_HZ = 72e6
 CPI_FACTOR = 1.25
 DIVIDE_SQRT_EXTRA_CYCLES = 13
 FILTERS = ["madgwick", "mahony", "complementary", "classic"]
-# Anchors from issue 4, measured the same way (instructions per update).
-ANCHORS = [("x-io Fusion 6D", 197), ("x-io Fusion 9D", 251), ("textbook Madgwick 6D", 119),
-           ("textbook Mahony 6D", 108), ("VQF 9D", 19155)]
-TRACE_UPDATES = 20      # bench/mcu/harness.c
-TARGET_6D = 150          # Madgwick, Mahony, complementary 6D, with input checks
-TARGET_9D_RATIO = 2.5    # every 9D <= 2.5 x its 6D
+ANCHORS = [("textbook_madgwick", "textbook Madgwick"), ("textbook_mahony", "textbook Mahony"),
+           ("fusion", "x-io Fusion")]
+MODES = ("6D", "9D")
+NULL = "null"            # harness.c: the empty update that takes every argument
+BARE_NULL = "bare_null"  # harness.c: the empty update whose arguments are dropped
+# From issue 4, not measured here (VQF is C++ with double-precision matrices).
+VQF_ISSUE_FIGURE = ("VQF 9D", 19155)
+# Issue 4's figures for an older x-io Fusion, for comparison with the measured one.
+FUSION_ISSUE_FIGURES = "6D 197, 9D 251"
+TRACE_UPDATES = 20        # bench/mcu/harness.c
+TARGET_6D = 150           # Madgwick, Mahony, complementary 6D, with input checks
+TARGET_9D_RATIO = 2.5     # every 9D <= 2.5 x its 6D
+SANE_INCLINATION_DEG = 5.0  # final inclination error that still counts as tracking the motion
 
 
-def load_samples(n: int):
+@dataclass
+class Recording:
+    gyr: np.ndarray
+    acc: np.ndarray
+    mag: np.ndarray
+    dt: np.ndarray
+    source: str
+    final_reference: np.ndarray | None  # optical [w x y z] at the last sample, if finite
+
+
+@dataclass
+class Measurement:
+    """One pass of the harness: the clock's count, and the trace's where run."""
+    updates: int
+    instructions: float          # the update function's own, per update
+    with_call: float             # + the harness's argument passing
+    traced: float = float("nan")
+    slow: float = float("nan")   # VDIV + VSQRT per update
+    loop_matches: bool | None = None
+    quaternion: np.ndarray | None = None
+
+
+@dataclass
+class ImageResult:
+    per_tick: float
+    resolution: float
+    deterministic: bool
+    argument_passing: dict = field(default_factory=dict)   # mode -> instructions per call
+    rows: dict = field(default_factory=dict)               # (name, mode) -> Measurement
+    trace_agrees: bool = True
+    histograms: dict = field(default_factory=dict)
+
+
+# ---- the recording ----
+
+def load_samples(n: int) -> Recording:
     """float32 gyro/acc/mag/dt of a BROAD trial, or a seeded synthetic motion."""
     data = Path(os.environ.get("IMUFUSE_DATA", REPO.parent / "shared" / "data")) / "broad"
     files = sorted(data.glob("*.hdf5")) if data.is_dir() else []
@@ -65,7 +127,9 @@ def load_samples(n: int):
             gyr = np.asarray(h["imu_gyr"][3000:3000 + n], dtype=np.float32)
             acc = np.asarray(h["imu_acc"][3000:3000 + n], dtype=np.float32)
             mag = np.asarray(h["imu_mag"][3000:3000 + n], dtype=np.float32)
+            reference = np.asarray(h["opt_quat"][3000 + len(gyr) - 1], dtype=float)
         source = f"BROAD {chosen.name}, samples 3000..{3000 + len(gyr)}"
+        final_reference = reference if np.all(np.isfinite(reference)) else None
     else:
         rate = 285.714
         rng = np.random.default_rng(7)
@@ -74,16 +138,20 @@ def load_samples(n: int):
         acc = (np.array([0.3, -0.2, 9.8]) + rng.normal(0, 0.05, (n, 3))).astype(np.float32)
         mag = (np.array([15.0, 20.0, -40.0]) + rng.normal(0, 0.3, (n, 3))).astype(np.float32)
         source = "synthetic motion (no BROAD recordings found)"
-    return gyr, acc, mag, np.full(len(gyr), 1.0 / rate, dtype=np.float32), source
+        final_reference = None
+    dt = np.full(len(gyr), 1.0 / rate, dtype=np.float32)
+    return Recording(gyr, acc, mag, dt, source, final_reference)
 
 
-def write_replay(path: Path, gyr, acc, mag, dt) -> None:
-    records = np.empty((len(gyr), 11), dtype="<f4")
-    records[:, 0:3], records[:, 3:6], records[:, 6:9] = gyr, acc, mag
+def write_replay(path: Path, recording: Recording) -> None:
+    records = np.empty((len(recording.gyr), 11), dtype="<f4")
+    records[:, 0:3], records[:, 3:6], records[:, 6:9] = recording.gyr, recording.acc, recording.mag
     records[:, 9] = np.nan
-    records[:, 10] = dt
-    path.write_bytes(b"IMUFRPL1" + struct.pack("<II", len(gyr), 1) + records.tobytes())
+    records[:, 10] = recording.dt
+    path.write_bytes(b"IMUFRPL1" + struct.pack("<II", len(records), 1) + records.tobytes())
 
+
+# ---- running the image and reading its output ----
 
 def run_qemu(elf: Path, argument: str, extra: list[str], timeout: float) -> str:
     command = ["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "null",
@@ -94,33 +162,43 @@ def run_qemu(elf: Path, argument: str, extra: list[str], timeout: float) -> str:
     result = subprocess.run(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             timeout=timeout)
     if result.returncode != 0 or "DONE" not in result.stdout:
-        sys.exit(f"benchmark image failed (exit {result.returncode}):\n{result.stdout}")
+        sys.exit(f"benchmark image {elf.name} failed (exit {result.returncode}):\n{result.stdout}")
     return result.stdout
 
 
-def parse_measurements(output: str):
+def float_of_bits(text: str) -> float:
+    return struct.unpack("<f", struct.pack("<I", int(text)))[0]
+
+
+def parse_output(output: str):
+    """CALIBRATION (instructions, ticks); MEASURE lines in order as (name, mode, updates,
+    ticks); QUATERNION lines as (name, mode) -> [w x y z]."""
     calibration = None
     measures = []
+    quaternions = {}
     for line in output.splitlines():
         words = line.split()
         if words[:1] == ["CALIBRATION"]:
             calibration = (int(words[1]), int(words[2]))
         elif words[:1] == ["MEASURE"]:
             measures.append((words[1], words[2], int(words[3]), int(words[4])))
-    return calibration, measures
+        elif words[:1] == ["QUATERNION"]:
+            quaternions[(words[1], words[2])] = np.array([float_of_bits(w) for w in words[3:7]])
+    return calibration, measures, quaternions
 
 
-def instruction_counts(calibration, measures):
-    instructions, ticks = calibration
-    per_tick = instructions / ticks
-    null = {mode: t for name, mode, _, t in measures if name == "null"}
-    counts = {}
-    for name, mode, updates, t in measures:
-        if name != "null":
-            counts[(name, mode)] = (t - null[mode]) * per_tick / updates
-    resolution = per_tick / min(u for _, _, u, _ in measures)
-    return counts, per_tick, resolution
+def with_preceding_nulls(measures):
+    """Each filter's measurement with the two empty loops measured before it in the same
+    mode (the harness measures them at the start of each function that holds loops)."""
+    nulls: dict = {}
+    for name, mode, updates, value in measures:
+        if name in (NULL, BARE_NULL):
+            nulls[(name, mode)] = value
+        else:
+            yield name, mode, updates, value, nulls[(NULL, mode)], nulls[(BARE_NULL, mode)]
 
+
+# ---- the disassembly ----
 
 def disassembly(elf: Path) -> dict[int, str]:
     """address -> mnemonic of every instruction in the image."""
@@ -134,13 +212,42 @@ def disassembly(elf: Path) -> dict[int, str]:
     return opcodes
 
 
-def symbol_address(elf: Path, name: str) -> int:
-    text = subprocess.run(["arm-none-eabi-nm", str(elf)], capture_output=True, text=True, check=True).stdout
+def function_symbols(elf: Path) -> dict[str, tuple[int, int]]:
+    """name -> (start address, size) of every function in the image (nm -S)."""
+    text = subprocess.run(["arm-none-eabi-nm", "-S", "--defined-only", str(elf)],
+                          capture_output=True, text=True, check=True).stdout
+    symbols = {}
     for line in text.splitlines():
         parts = line.split()
-        if len(parts) == 3 and parts[2] == name:
-            return int(parts[0], 16) & ~1
-    raise SystemExit(f"symbol {name} not in {elf}")
+        if len(parts) == 4 and parts[2] in "tT":
+            symbols[parts[3]] = (int(parts[0], 16) & ~1, int(parts[1], 16))
+    return symbols
+
+
+def straight_line_length(opcodes: dict[int, str], start: int, size: int) -> int:
+    """Instructions of a function that must run straight to its BX LR (the empty update)."""
+    body = [op for address, op in sorted(opcodes.items()) if start <= address < start + size]
+    if not body or body[-1] != "bx" or any(op.startswith(("b", "cb", "it")) for op in body[:-1]):
+        sys.exit(f"null_update is not straight-line code ending in bx lr: {body}")
+    return len(body)
+
+
+# ---- the counts ----
+
+def clock_counts(calibration, measures, null_body: int):
+    """Per (filter, mode): the update's own instructions and those with the call, per
+    update; mode -> the argument passing per call; instructions per SysTick count."""
+    instructions, ticks = calibration
+    per_tick = instructions / ticks
+    rows = {}
+    argument_passing = {}
+    for name, mode, updates, t, null, bare in with_preceding_nulls(measures):
+        passing = (null - bare) * per_tick / updates
+        argument_passing[mode] = passing
+        own = (t - null) * per_tick / updates + null_body
+        rows[(name, mode)] = Measurement(updates, own, own + passing)
+    resolution = per_tick / min(u for _, _, u, _ in measures)
+    return rows, argument_passing, per_tick, resolution
 
 
 def traced_segments(log: Path, begin: int, end: int) -> list[list[int]]:
@@ -169,34 +276,125 @@ def traced_segments(log: Path, begin: int, end: int) -> list[list[int]]:
     return segments
 
 
-def trace_counts(elf: Path, replay: Path, per_tick: float):
-    """Per measurement: executed instructions per update and VDIV+VSQRT per update
-    from the execution log, and the clock's count over the same (short) window;
-    and (filter, mode) -> executed opcodes per update, for --histogram."""
+def loop_body(pcs: list[int], symbols: dict, updates: int) -> Counter:
+    """address -> executions per update of the instructions of the harness's measured loop:
+    those in its measure_* functions that run once per update (or more), not the ones
+    before and after the loop."""
+    ranges = [(start, start + size) for name, (start, size) in symbols.items() if name.startswith("measure_")]
+    counts = Counter(pc for pc in pcs if any(lo <= pc < hi for lo, hi in ranges))
+    return Counter({pc: n / updates for pc, n in counts.items() if n >= updates})
+
+
+def trace_segments(elf: Path, replay: Path, symbols: dict):
+    """The harness's output and the executed PCs of each measured pass, from a short run
+    that logs every instruction."""
     with tempfile.TemporaryDirectory(prefix="imufuse-mcu-") as tmp:
         log = Path(tmp) / "exec.log"
         output = run_qemu(elf, f"{replay} trace", ["-singlestep", "-d", "exec,nochain", "-D", str(log)], 300)
-        _, measures = parse_measurements(output)
-        segments = traced_segments(log, symbol_address(elf, "trace_begin"), symbol_address(elf, "trace_end"))
+        _, measures, _ = parse_output(output)
+        segments = traced_segments(log, symbols["trace_begin"][0], symbols["trace_end"][0])
     if len(segments) != len(measures):
         sys.exit(f"trace: {len(segments)} segments for {len(measures)} measurements")
-    opcodes = disassembly(elf)
-    result = {}
-    histograms = {}
-    null = {}
-    null_ticks = {}
-    for (name, mode, updates, ticks), pcs in zip(measures, segments):
-        histogram = Counter(opcodes.get(pc, "?").split(".")[0] for pc in pcs)
-        slow = sum(n for op, n in histogram.items() if op in ("vdiv", "vsqrt"))
-        if name == "null":
-            null[mode] = len(pcs)
-            null_ticks[mode] = ticks
-        else:
-            clock = (ticks - null_ticks[mode]) * per_tick / updates
-            result[(name, mode)] = ((len(pcs) - null[mode]) / updates, slow / updates, clock, per_tick / updates)
-            histograms[(name, mode)] = {op: n / updates for op, n in histogram.items()}
-    return result, histograms
+    return measures, segments
 
+
+def add_trace(result: ImageResult, elf: Path, replay: Path, symbols: dict, null_body: int) -> None:
+    """Per measurement: instructions per update and VDIV+VSQRT per update from the
+    execution log; whether the loop (the PCs in the harness's measure_* functions) is the
+    same as around the empty update; whether log and clock agree over that window."""
+    measures, segments = trace_segments(elf, replay, symbols)
+    opcodes = disassembly(elf)
+    pcs_of = {}
+    for (name, mode, updates, ticks), pcs in zip(measures, segments):
+        if name in (NULL, BARE_NULL):
+            pcs_of[(name, mode)] = (pcs, ticks)
+            continue
+        null_pcs, null_ticks = pcs_of[(NULL, mode)]
+        histogram = Counter(opcodes.get(pc, "?").split(".")[0] for pc in pcs)
+        row = result.rows[(name, mode)]
+        row.traced = (len(pcs) - len(null_pcs)) / updates + null_body
+        row.slow = sum(n for op, n in histogram.items() if op in ("vdiv", "vsqrt")) / updates
+        # Filter minus null is the update alone only if the loop around both executes as
+        # many instructions per update (each expansion of the loop is compiled on its own).
+        row.loop_matches = (sum(loop_body(pcs, symbols, updates).values())
+                            == sum(loop_body(null_pcs, symbols, updates).values()))
+        result.histograms[(name, mode)] = {op: n / updates for op, n in histogram.items()}
+        # Each of the two readings (filter, null) is quantised to one count: together
+        # +-2 counts over that short window.
+        step = result.per_tick / updates
+        clock = (ticks - null_ticks) * result.per_tick / updates + null_body
+        if abs(row.traced - clock) > 2 * step + 0.5:
+            result.trace_agrees = False
+
+
+def measure_image(elf: Path, replay: Path, trace: bool, only: str | None = None) -> ImageResult:
+    """Two clock runs (must be identical) and, unless skipped, the traced run; with
+    `only`, the rows of that filter alone are kept."""
+    symbols = function_symbols(elf)
+    null_body = straight_line_length(disassembly(elf), *symbols["null_update"])
+    first = parse_output(run_qemu(elf, str(replay), [], 120))
+    second = parse_output(run_qemu(elf, str(replay), [], 120))
+    calibration, measures, quaternions = first
+    rows, passing, per_tick, resolution = clock_counts(calibration, measures, null_body)
+    result = ImageResult(per_tick, resolution, first[:2] == second[:2], passing, rows)
+    for key, q in quaternions.items():
+        result.rows[key].quaternion = q
+    if trace:
+        add_trace(result, elf, replay, symbols, null_body)
+    if only is not None:
+        result.rows = {key: row for key, row in result.rows.items() if key[0] == only}
+        result.histograms = {key: ops for key, ops in result.histograms.items() if key[0] == only}
+    return result
+
+
+# ---- x-io Fusion ----
+
+def fusion_image(build_dir: Path) -> tuple[Path | None, str]:
+    """The bench image with x-io Fusion built in, fetching Fusion's source first; or None
+    and the reason it could not be made (the bench goes on without it)."""
+    try:
+        version = importlib.metadata.version("imufusion")
+    except importlib.metadata.PackageNotFoundError:
+        return None, f"imufusion is not installed in {sys.executable}"
+    folder = build_dir / "fusion"
+    source = folder / f"imufusion-{version}" / "Fusion"
+    if not (source / "FusionAhrs.h").is_file():
+        reason = fetch_fusion_source(version, folder)
+        if reason:
+            return None, reason
+    make = subprocess.run(["make", "--no-print-directory", "-C", str(REPO / "firmware"), "bench-fusion-image",
+                           f"BUILD={build_dir}", f"BENCH_FUSION_SOURCE={source}"],
+                          stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    if make.returncode != 0:
+        return None, "the Fusion bench image did not build: " + make.stdout.strip().splitlines()[-1]
+    return build_dir / "bench_fusion" / "bench_fusion.elf", f"imufusion {version}"
+
+
+def fetch_fusion_source(version: str, folder: Path) -> str:
+    """Download the imufusion source package with pip and unpack its Fusion/ C files into
+    folder; "" on success, otherwise the reason."""
+    folder.mkdir(parents=True, exist_ok=True)
+    archive = folder / f"imufusion-{version}.tar.gz"
+    if not archive.is_file():
+        try:
+            pip = subprocess.run([sys.executable, "-m", "pip", "download", f"imufusion=={version}",
+                                  "--no-binary", "imufusion", "--no-deps", "-q", "-d", str(folder)],
+                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=300)
+        except subprocess.TimeoutExpired:
+            return "pip download timed out"
+        if pip.returncode != 0 or not archive.is_file():
+            lines = pip.stdout.strip().splitlines()
+            return "pip download failed: " + (lines[-1] if lines else f"exit {pip.returncode}")
+    wanted = re.compile(rf"imufusion-{re.escape(version)}/Fusion/[A-Za-z]+\.[ch]")
+    with tarfile.open(archive) as tar:
+        members = [m for m in tar.getmembers() if m.isfile() and wanted.fullmatch(m.name)]
+        if not members:
+            return f"no Fusion/*.c in {archive.name}"
+        tar.extractall(folder, members=members)
+    return ""
+
+
+# ---- the report ----
 
 def code_sizes(map_file: Path) -> dict[str, int]:
     """Bytes of .text per core object file in the linked image (from the linker map)."""
@@ -223,90 +421,158 @@ def code_sizes(map_file: Path) -> dict[str, int]:
     return dict(sizes)
 
 
-def symbol_sizes(elf: Path) -> dict[str, int]:
-    """Bytes of each function symbol in the image (arm-none-eabi-nm -S)."""
-    text = subprocess.run(["arm-none-eabi-nm", "-S", "--defined-only", str(elf)],
-                          capture_output=True, text=True, check=True).stdout
-    sizes = {}
-    for line in text.splitlines():
-        parts = line.split()
-        if len(parts) == 4 and parts[2] in "tT":
-            sizes[parts[3]] = int(parts[1], 16)
-    return sizes
+def up_in_sensor(q: np.ndarray) -> np.ndarray:
+    """The third row of the rotation matrix of q (sensor -> earth): earth's up axis in
+    sensor coordinates."""
+    w, x, y, z = q / np.linalg.norm(q)
+    return np.array([2 * (x * z - w * y), 2 * (w * x + y * z), 1 - 2 * (x * x + y * y)])
 
 
-def main() -> int:
+def inclination_error_deg(q: np.ndarray | None, reference: np.ndarray | None) -> float:
+    if q is None or reference is None or not np.all(np.isfinite(q)):
+        return float("nan")
+    cosine = np.clip(up_in_sensor(q) @ up_in_sensor(reference), -1.0, 1.0)
+    return float(np.degrees(np.arccos(cosine)))
+
+
+HEADER = (f"{'':<19}{'mode':<5}{'instr/update':>13}{'with call':>10}{'traced':>8}{'vdiv+vsqrt':>11}"
+          f"{'cycles est.':>12}{'us @72MHz':>10}{'load 100Hz':>11}{'load 1kHz':>10}"
+          f"{'final incl.':>12}{'update fn':>10}{'filter .o':>10}")
+
+
+def table_row(label: str, mode: str, row: Measurement, reference, code: tuple[int, int] | None) -> str:
+    slow = 0.0 if np.isnan(row.slow) else row.slow
+    cycles = CPI_FACTOR * row.instructions + DIVIDE_SQRT_EXTRA_CYCLES * slow
+    seconds = cycles / CLOCK_HZ
+    code_columns = f"{code[0]:>10}{code[1]:>10}" if code else f"{'':>20}"
+    return (f"{label:<19}{mode:<5}{row.instructions:>13.1f}{row.with_call:>10.1f}{row.traced:>8.1f}"
+            f"{row.slow:>11.1f}{cycles:>12.0f}{seconds * 1e6:>10.2f}{100 * seconds * 100:>10.3f}%"
+            f"{100 * seconds * 1000:>9.2f}%{inclination_error_deg(row.quaternion, reference):>11.1f}d"
+            f"{code_columns}")
+
+
+def print_preamble(recording: Recording, ours: ImageResult, reference_name: str) -> None:
+    print(f"Cortex-M4F instruction counts under QEMU mps2-an386, -icount shift=0 ({recording.source}).")
+    print(f"Calibration: {ours.per_tick:.3f} instructions per SysTick count; resolution "
+          f"{ours.resolution:.3f} instructions per update; two runs identical: "
+          f"{'yes' if ours.deterministic else 'NO'}.")
+    passing = ", ".join(f"{mode} {n:.1f}" for mode, n in ours.argument_passing.items())
+    print("'instr/update' = the update function's own instructions, first to return (helpers it calls "
+          "included); 'with call' adds the harness's argument passing (empty loop with every argument "
+          f"minus empty loop with none: {passing} per call; the BL itself is one more).")
+    print(f"Cycles estimated as {CPI_FACTOR} x instr/update + {DIVIDE_SQRT_EXTRA_CYCLES} x (VDIV+VSQRT) at "
+          f"{CLOCK_HZ / 1e6:.0f} MHz. 'final incl.' = inclination of the final orientation against "
+          f"{reference_name}.\n")
+    print(HEADER)
+    print("-" * len(HEADER))
+
+
+def print_filters(ours: ImageResult, reference, elf: Path) -> None:
+    sizes = code_sizes(elf.with_suffix(".map"))
+    symbols = function_symbols(elf)
+    for name in FILTERS:
+        for mode in MODES:
+            update_bytes = symbols.get(f"imufuse_{name}_update", (0, 0))[1]
+            print(table_row(name, mode, ours.rows[(name, mode)], reference, (update_bytes, sizes.get(name, 0))))
+    shared = {k: v for k, v in sizes.items() if k not in FILTERS}
+    print("\nCode bytes: 'update fn' = the imufuse_<filter>_update symbol (nm -S); 'filter .o' = all .text "
+          "of the filter's object file kept in the image (init, helpers, update), from the linker map. "
+          "Shared core code in the image (bytes): " + ", ".join(f"{k} {v}" for k, v in sorted(shared.items())))
+
+
+def print_anchors(ours: ImageResult, fusion: ImageResult | None, fusion_note: str, reference) -> None:
+    print("\nAnchors, measured here in the same loop and counted the same way:")
+    for name, label in ANCHORS:
+        source = fusion if name == "fusion" else ours
+        for mode in MODES:
+            if source is not None and (name, mode) in source.rows:
+                print(table_row(label, mode, source.rows[(name, mode)], reference, None))
+    if fusion is None:
+        print(f"x-io Fusion: not measured ({fusion_note})")
+    else:
+        print(f"x-io Fusion = {fusion_note} (its default settings, ENU, start-up ramp skipped; issue 4 quoted "
+              f"{FUSION_ISSUE_FIGURES} for an older version); the textbook forms: bench/mcu/anchors.")
+    print(f"{VQF_ISSUE_FIGURE[0]}: {VQF_ISSUE_FIGURE[1]} (issue 4's figure, not measured here).")
+
+
+def target_misses(ours: ImageResult) -> list[str]:
+    missed = []
+    for name in FILTERS:
+        six, nine = ours.rows[(name, "6D")].instructions, ours.rows[(name, "9D")].instructions
+        if name != "classic" and six > TARGET_6D:
+            missed.append(f"{name} 6D {six:.1f} > {TARGET_6D}")
+        if nine / six > TARGET_9D_RATIO:
+            missed.append(f"{name} 9D/6D {nine / six:.2f} > {TARGET_9D_RATIO}")
+    return missed
+
+
+def print_checks(results: list[ImageResult], reference, histogram: bool) -> bool:
+    """The targets and the consistency checks; False when a check (not a target) fails."""
+    missed = target_misses(results[0])
+    print(f"\nTargets: Madgwick, Mahony, complementary 6D <= {TARGET_6D}; every 9D <= "
+          f"{TARGET_9D_RATIO} x its 6D: " + ("all met" if not missed else "MISSED: " + "; ".join(missed)))
+    rows = {key: row for result in results for key, row in result.rows.items()}
+    insane = [f"{name} {mode}" for (name, mode), row in rows.items()
+              if not inclination_error_deg(row.quaternion, reference) <= SANE_INCLINATION_DEG]
+    print(f"Every filter and anchor ends within {SANE_INCLINATION_DEG:.0f} deg of the reference inclination: "
+          + ("yes" if not insane else f"NO for {insane}"))
+    ok = not insane and all(r.deterministic for r in results)
+    traced = [key for key, row in rows.items() if row.loop_matches is not None]
+    if traced:
+        loops_differ = [f"{n} {m}" for (n, m) in traced if not rows[(n, m)].loop_matches]
+        agree = all(r.trace_agrees for r in results)
+        print(f"Execution log over the first {TRACE_UPDATES} measured updates: agrees with the clock: "
+              f"{'yes' if agree else 'NO'}; the harness's loop executes as many instructions per update "
+              "around every filter as around the empty update: "
+              + ("yes" if not loops_differ else f"NO for {loops_differ}"))
+        print("'traced' = instructions per update in that log (the filters' cost varies with the motion, so "
+              "it may differ from the full-window figure).")
+        ok = ok and agree and not loops_differ
+    if histogram:
+        for result in results:
+            for key, ops in result.histograms.items():
+                top = sorted(ops.items(), key=lambda item: -item[1])[:14]
+                print(f"{key[0]} {key[1]} opcodes/update: " + ", ".join(f"{op} {n:.1f}" for op, n in top))
+    return ok
+
+
+def parse_arguments():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--elf", type=Path, default=REPO / "firmware" / "build" / "bench" / "bench.elf")
+    parser.add_argument("--build-dir", type=Path, default=None,
+                        help="the firmware build directory (default: two levels above --elf); x-io Fusion's "
+                             "source and bench image go under it")
     parser.add_argument("--samples", type=int, default=1000)
-    parser.add_argument("--no-trace", action="store_true", help="skip the execution-log run")
+    parser.add_argument("--no-trace", action="store_true", help="skip the execution-log runs")
+    parser.add_argument("--no-fusion", action="store_true", help="do not fetch, build and measure x-io Fusion")
     parser.add_argument("--histogram", action="store_true",
                         help="also print the executed opcodes per update of each filter (from the trace)")
     args = parser.parse_args()
+    if args.build_dir is None:
+        args.build_dir = args.elf.resolve().parent.parent
+    return args
+
+
+def main() -> int:
+    args = parse_arguments()
     if shutil.which("qemu-system-arm") is None:
         sys.exit("qemu-system-arm not found")
-
-    gyr, acc, mag, dt, source = load_samples(args.samples)
+    recording = load_samples(args.samples)
+    fusion_elf, fusion_note = (None, "--no-fusion") if args.no_fusion else fusion_image(args.build_dir.resolve())
     with tempfile.TemporaryDirectory(prefix="imufuse-mcu-") as tmp:
         replay = Path(tmp) / "replay.bin"
-        write_replay(replay, gyr, acc, mag, dt)
-        first = parse_measurements(run_qemu(args.elf, str(replay), [], 120))
-        second = parse_measurements(run_qemu(args.elf, str(replay), [], 120))
-        deterministic = first == second
-        counts, per_tick, resolution = instruction_counts(*first)
-        traced, histograms = ({}, {}) if args.no_trace else trace_counts(args.elf, replay, per_tick)
-    sizes = code_sizes(args.elf.with_suffix(".map"))
-    symbols = symbol_sizes(args.elf)
-
-    print(f"Cortex-M4F instruction counts under QEMU mps2-an386, -icount shift=0 ({source}).")
-    print(f"Calibration: {per_tick:.3f} instructions per SysTick count; resolution "
-          f"{resolution:.3f} instructions per update; two runs identical: {'yes' if deterministic else 'NO'}.")
-    print(f"Cycles estimated as {CPI_FACTOR} x instructions + {DIVIDE_SQRT_EXTRA_CYCLES} x (VDIV+VSQRT) "
-          f"at {CLOCK_HZ / 1e6:.0f} MHz.\n")
-    header = (f"{'filter':<14}{'mode':<5}{'instr/update':>13}{'traced':>8}{'vdiv+vsqrt':>11}"
-              f"{'cycles est.':>12}{'us @72MHz':>10}{'load 100Hz':>11}{'load 1kHz':>10}{'update fn':>10}{'filter .o':>10}")
-    print(header)
-    print("-" * len(header))
-    missed = []
-    for name in FILTERS:
-        for mode in ("6D", "9D"):
-            n = counts[(name, mode)]
-            traced_n, slow, _, _ = traced.get((name, mode), (float("nan"),) * 4)
-            slow_for_cycles = 0.0 if np.isnan(slow) else slow
-            cycles = CPI_FACTOR * n + DIVIDE_SQRT_EXTRA_CYCLES * slow_for_cycles
-            seconds = cycles / CLOCK_HZ
-            print(f"{name:<14}{mode:<5}{n:>13.1f}{traced_n:>8.1f}{slow:>11.1f}{cycles:>12.0f}"
-                  f"{seconds * 1e6:>10.2f}{100 * seconds * 100:>10.3f}%{100 * seconds * 1000:>9.2f}%"
-                  f"{symbols.get(f'imufuse_{name}_update', 0):>10}{sizes.get(name, 0):>10}")
-        if name != "classic" and counts[(name, "6D")] > TARGET_6D:
-            missed.append(f"{name} 6D {counts[(name, '6D')]:.1f} > {TARGET_6D}")
-        ratio = counts[(name, "9D")] / counts[(name, "6D")]
-        if ratio > TARGET_9D_RATIO:
-            missed.append(f"{name} 9D/6D {ratio:.2f} > {TARGET_9D_RATIO}")
-    print("\nCode bytes: 'update fn' = the imufuse_<filter>_update symbol (nm -S); 'filter .o' = all .text "
-          "of the filter's object file kept in the image (init, helpers, update), from the linker map.")
-    shared = {k: v for k, v in sizes.items() if k not in FILTERS}
-    print(f"Shared core code in the image (bytes): "
-          + ", ".join(f"{k} {v}" for k, v in sorted(shared.items())))
-    print("Anchors, measured the same way (instr/update): "
-          + ", ".join(f"{name} {n}" for name, n in ANCHORS))
-    print(f"Targets: Madgwick, Mahony, complementary 6D <= {TARGET_6D}; every 9D <= "
-          f"{TARGET_9D_RATIO} x its 6D: " + ("all met" if not missed else "MISSED: " + "; ".join(missed)))
-    # The log and the clock must agree on the same window, within the clock's
-    # resolution: each of the two readings (filter, null) is quantised to one
-    # count, together +-2 counts over that short window.
-    mismatch = [k for k, (t, _, clock, step) in traced.items() if abs(t - clock) > 2 * step + 0.5]
-    if args.histogram:
-        for key, ops in histograms.items():
-            top = sorted(ops.items(), key=lambda item: -item[1])[:14]
-            print(f"{key[0]} {key[1]} opcodes/update: " + ", ".join(f"{op} {n:.1f}" for op, n in top))
-    if traced:
-        print(f"Execution log vs clock over the traced window ({TRACE_UPDATES} updates): "
-              + ("agree" if not mismatch else f"DIFFER for {mismatch}"))
-    print(f"'traced' = instructions per update counted in the execution log over the first {TRACE_UPDATES} "
-          "measured updates (the filters' cost varies with the motion, so it may differ from the "
-          "full-window figure).")
-    return 0 if deterministic and not mismatch else 1
+        write_replay(replay, recording)
+        ours = measure_image(args.elf, replay, not args.no_trace)
+        fusion = measure_image(fusion_elf, replay, not args.no_trace, "fusion") if fusion_elf else None
+    reference = recording.final_reference
+    reference_name = "the optical reference at the last sample"
+    if reference is None:
+        reference, reference_name = ours.rows[("madgwick", "6D")].quaternion, "imufuse Madgwick 6D's"
+    print_preamble(recording, ours, reference_name)
+    print_filters(ours, reference, args.elf)
+    print_anchors(ours, fusion, fusion_note, reference)
+    results = [ours] + ([fusion] if fusion else [])
+    return 0 if print_checks(results, reference, args.histogram) else 1
 
 
 if __name__ == "__main__":
