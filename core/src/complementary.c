@@ -14,7 +14,11 @@
  *    rate R^T e / tau_a: the loop is then second order with damping
  *    1/sqrt(2), a Butterworth low-pass of the linear acceleration with
  *    cutoff sqrt(2)/tau_a (the role of VQF's low-pass in an almost inertial
- *    frame: D. Laidig, T. Seel, "VQF", Information Fusion 91, 2023, 3.2);
+ *    frame: D. Laidig, T. Seel, "VQF", Information Fusion 91, 2023, 3.2).
+ *    Kept in the earth frame, the low-pass state needs no turning with the
+ *    sensor (a sensor-frame state turned by -omega x F per sample was tried:
+ *    its Euler turn leaks a vertical part into the feedback during fast
+ *    rotations, 2.74 -> 3.01 deg 6D on BROAD, for 7 instructions fewer);
  *  - heading (9D): the field rotated to earth and projected on the
  *    horizontal, h, against north: h_x/|h| (the sine of the heading error)
  *    about the vertical, up^ h_x/|h| / tau_m, so that the magnetometer never
@@ -70,6 +74,39 @@ static int settings_valid(const imufuse_complementary_settings *s) {
            s->max_dt <= s->tau_magnetometer;
 }
 
+/*
+ * The band [low, high) of usable squared accelerometer norms: finite and not
+ * zero (imufuse_squared_norm_usable's limits) and, with a rejection r,
+ * ((1 - r) g)^2 <= |a|^2 <= ((1 + r) g)^2, i.e. | |a| - g | <= r g.
+ */
+static void set_accelerometer_band(imufuse_complementary *f) {
+    const imufuse_complementary_settings *s = &f->settings;
+    imufuse_real low = IMUFUSE_MIN_SQUARED_NORM, high = IMUFUSE_MAX_SQUARED_NORM;
+    if (s->accelerometer_rejection > IMUFUSE_R(0.0)) {
+        imufuse_real lowest = (IMUFUSE_R(1.0) - s->accelerometer_rejection) * s->gravity_norm;
+        imufuse_real highest = (IMUFUSE_R(1.0) + s->accelerometer_rejection) * s->gravity_norm;
+        if (lowest > IMUFUSE_R(0.0) && lowest * lowest > low) {
+            low = lowest * lowest;
+        }
+        /* the band's top is exclusive: one step above highest^2 */
+        if (highest * highest < high) {
+            high = imufuse_next_up(highest * highest);
+        }
+    }
+    f->accelerometer_squared_low = low;
+    f->accelerometer_squared_high = high;
+}
+
+/* What the update needs from the settings, computed once here. */
+static void derive_gains(imufuse_complementary *f) {
+    const imufuse_complementary_settings *s = &f->settings;
+    f->lowpass_rate = IMUFUSE_R(2.0) / s->tau_accelerometer;
+    f->twice_inverse_gravity = IMUFUSE_R(2.0) / s->gravity_norm;
+    f->rest_gyro_threshold_squared = s->rest_gyro_threshold * s->rest_gyro_threshold;
+    f->bias_rate = s->bias_tau > IMUFUSE_R(0.0) ? IMUFUSE_R(1.0) / s->bias_tau : IMUFUSE_R(0.0);
+    set_accelerometer_band(f);
+}
+
 int imufuse_complementary_init(imufuse_complementary *f, const imufuse_complementary_settings *s) {
     imufuse_complementary_settings defaults;
     if (s == NULL) {
@@ -80,6 +117,7 @@ int imufuse_complementary_init(imufuse_complementary *f, const imufuse_complemen
         return -1;
     }
     f->settings = *s;
+    derive_gains(f);
     imufuse_complementary_reset(f);
     return 0;
 }
@@ -87,8 +125,8 @@ int imufuse_complementary_init(imufuse_complementary *f, const imufuse_complemen
 void imufuse_complementary_reset(imufuse_complementary *f) {
     f->initialised = 0;
     f->rest_duration = IMUFUSE_R(0.0);
-    f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
-    f->inclination_error_lowpass.z = IMUFUSE_R(0.0);
+    f->inclination_error_lowpass = imufuse_vec3_of(IMUFUSE_R(0.0), IMUFUSE_R(0.0), IMUFUSE_R(0.0));
+    f->started_max_dt = IMUFUSE_R(0.0);
     f->magnetic_norm_reference = IMUFUSE_R(0.0);
     f->magnetic_vertical_reference = IMUFUSE_R(0.0);
     f->magnetic_vertical_tolerance = IMUFUSE_R(0.0);
@@ -104,6 +142,7 @@ int imufuse_complementary_set_quaternion(imufuse_complementary *f, imufuse_quat 
         return -1;
     }
     f->initialised = 1;
+    f->started_max_dt = f->settings.max_dt;
     f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
     f->output.flags &= ~(uint32_t)IMUFUSE_FLAG_INITIALISING;
     return 0;
@@ -230,25 +269,31 @@ static IMUFUSE_ALWAYS_INLINE imufuse_real heading_error(imufuse_complementary *f
 
 /*
  * Rest detection and the bias estimate at rest: omega is gyro - bias and
- * omega_squared its square; once it has stayed small for rest_time, the
- * bias moves by the fraction dt/bias_tau toward the raw gyro, i.e. by that
- * fraction of omega.
+ * omega_squared its square (>= 0 or NaN); once it has stayed small for
+ * rest_time, the bias moves by the fraction dt/bias_tau toward the raw gyro,
+ * i.e. by that fraction of omega. The threshold test compares bit patterns
+ * (non-negative floats order as their patterns; NaN lies above): never at
+ * rest with a 0 threshold, as before.
  */
 static inline void learn_bias_at_rest(imufuse_complementary *f, imufuse_vec3 *bias,
                                       imufuse_vec3 omega, imufuse_real omega_squared,
                                       imufuse_real dt) {
-    const imufuse_complementary_settings *s = &f->settings;
-    if (!(omega_squared < s->rest_gyro_threshold * s->rest_gyro_threshold)) {
+    imufuse_real k;
+    if (!(imufuse_bits_of(omega_squared) < imufuse_bits_of(f->rest_gyro_threshold_squared))) {
         f->rest_duration = IMUFUSE_R(0.0);
         return;
     }
     f->rest_duration += dt;
-    if (f->rest_duration >= s->rest_time && s->bias_tau > IMUFUSE_R(0.0)) {
-        imufuse_real k = dt < s->bias_tau ? dt / s->bias_tau : IMUFUSE_R(1.0);
-        bias->x += k * omega.x;
-        bias->y += k * omega.y;
-        bias->z += k * omega.z;
+    if (!(f->rest_duration >= f->settings.rest_time)) {
+        return;
     }
+    k = dt * f->bias_rate; /* 0 when learning is off */
+    if (k > IMUFUSE_R(1.0)) {
+        k = IMUFUSE_R(1.0);
+    }
+    bias->x += k * omega.x;
+    bias->y += k * omega.y;
+    bias->z += k * omega.z;
 }
 
 /*
@@ -308,6 +353,7 @@ static IMUFUSE_COLD uint32_t start(imufuse_complementary *f, imufuse_vec3 gyr, i
                                    const imufuse_vec3 *mag, imufuse_real dt) {
     f->initialised = imufuse_start_from_sample(&f->output, gyr, acc, mag, dt, f->settings.max_dt);
     if (f->initialised) {
+        f->started_max_dt = f->settings.max_dt;
         f->rest_duration = IMUFUSE_R(0.0);
         f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
     }
@@ -324,8 +370,8 @@ static IMUFUSE_COLD uint32_t start(imufuse_complementary *f, imufuse_vec3 gyr, i
  */
 static inline imufuse_vec3 inclination_feedback(imufuse_complementary *f, horizontal_axes half,
                                                 imufuse_vec3 acc, imufuse_real dt) {
-    imufuse_real twice_rate = IMUFUSE_R(2.0) / f->settings.tau_accelerometer;
-    imufuse_real twice_inverse_gravity = IMUFUSE_R(2.0) / f->settings.gravity_norm;
+    imufuse_real twice_rate = f->lowpass_rate;
+    imufuse_real twice_inverse_gravity = f->twice_inverse_gravity;
     imufuse_real k = twice_rate * dt; /* <= 1: max_dt <= tau_a/2 */
     imufuse_real lowpass_x, lowpass_y;
     imufuse_vec3 feedback;
@@ -341,14 +387,12 @@ static inline imufuse_vec3 inclination_feedback(imufuse_complementary *f, horizo
     return feedback;
 }
 
-/* Accelerometer usable: finite, not zero, and (if asked) near gravity. */
-static inline int accelerometer_usable(const imufuse_complementary_settings *s,
-                                       imufuse_real acc_squared) {
-    /* the setting is >= 0 (init), so "off" is bits 0 (or -0's sign bit alone) */
-    return imufuse_squared_norm_usable(acc_squared) &&
-           ((imufuse_bits_of(s->accelerometer_rejection) << 1) == 0u ||
-            IMUFUSE_FABS(imufuse_sqrt(acc_squared) - s->gravity_norm) <=
-                s->accelerometer_rejection * s->gravity_norm);
+/* Usable: finite, not zero and (if asked) near gravity, as one range test
+   on the squared norm (init's band). */
+static inline int accelerometer_usable(const imufuse_complementary *f, imufuse_real acc_squared) {
+    return imufuse_bits_of(acc_squared) - imufuse_bits_of(f->accelerometer_squared_low) <
+           imufuse_bits_of(f->accelerometer_squared_high) -
+               imufuse_bits_of(f->accelerometer_squared_low);
 }
 
 /*
@@ -361,7 +405,6 @@ static inline int accelerometer_usable(const imufuse_complementary_settings *s,
 static IMUFUSE_ALWAYS_INLINE uint32_t update_started(imufuse_complementary *f, imufuse_vec3 gyr,
                                                      imufuse_vec3 acc, const imufuse_vec3 *mag,
                                                      imufuse_real dt, uint32_t flags) {
-    const imufuse_complementary_settings *s = &f->settings;
     imufuse_attitude *out = &f->output;
     imufuse_quat q, next;
     imufuse_vec3 omega, bias;
@@ -370,8 +413,8 @@ static IMUFUSE_ALWAYS_INLINE uint32_t update_started(imufuse_complementary *f, i
     omega.x = gyr.x - bias.x;
     omega.y = gyr.y - bias.y;
     omega.z = gyr.z - bias.z;
-    /* A non-finite gyro is refused before any state changes. */
     omega_squared = imufuse_squared_norm3(omega);
+    /* A non-finite gyro is refused before any state changes. */
     if (!imufuse_squared_norm_finite(omega_squared)) {
         return imufuse_reject_sample(out, 1);
     }
@@ -379,7 +422,7 @@ static IMUFUSE_ALWAYS_INLINE uint32_t update_started(imufuse_complementary *f, i
        matter; done here the raw gyro need not be kept) */
     learn_bias_at_rest(f, &bias, omega, omega_squared, dt);
     acc_squared = imufuse_squared_norm3(acc);
-    if (accelerometer_usable(s, acc_squared)) {
+    if (accelerometer_usable(f, acc_squared)) {
         horizontal_axes half;
         imufuse_vec3 feedback;
         /* kept now: not live through the step */
@@ -391,7 +434,7 @@ static IMUFUSE_ALWAYS_INLINE uint32_t update_started(imufuse_complementary *f, i
         if (mag != NULL) {
             imufuse_vec3 up = imufuse_up_in_sensor(q);
             imufuse_real heading =
-                heading_error(f, half, up, *mag, dt, &flags) / s->tau_magnetometer;
+                heading_error(f, half, up, *mag, dt, &flags) / f->settings.tau_magnetometer;
             feedback.x += heading * up.x;
             feedback.y += heading * up.y;
             feedback.z += heading * up.z;
@@ -442,9 +485,8 @@ static IMUFUSE_COLD uint32_t update_off_range_dt(imufuse_complementary *f, imufu
 }
 
 /*
- * The first sample (start), or dt outside (0, max_dt] (time gap or
- * refusal), for 9D: there one test of both measured fewer instructions; the
- * 6D path keeps two branches, which measured fewer there. Cold.
+ * Not started, or dt outside (0, max_dt] (time gap or refusal): everything
+ * the one compare of the usual case did not admit. Cold.
  */
 static IMUFUSE_COLD uint32_t update_unusual(imufuse_complementary *f, imufuse_real gx,
                                             imufuse_real gy, imufuse_real gz, imufuse_real ax,
@@ -456,9 +498,10 @@ static IMUFUSE_COLD uint32_t update_unusual(imufuse_complementary *f, imufuse_re
     return update_off_range_dt(f, gx, gy, gz, ax, ay, az, mag, dt);
 }
 
-/* Started and 0 < dt <= max_dt: the usual case (bitwise |, one branch). */
+/* Started and 0 < dt <= max_dt: started_max_dt is 0 before the start, so
+   one compare. */
 static inline int usual_sample(const imufuse_complementary *f, imufuse_real dt) {
-    return (f->initialised != 0) & imufuse_dt_within(dt, f->settings.max_dt);
+    return imufuse_dt_within(dt, f->started_max_dt);
 }
 
 /* 9D, out of line; the vectors as scalars (in the registers they arrived
@@ -480,11 +523,8 @@ uint32_t imufuse_complementary_update(imufuse_complementary *f, imufuse_vec3 gyr
     if (mag != NULL) {
         return update_9d(f, gyr.x, gyr.y, gyr.z, acc.x, acc.y, acc.z, mag, dt);
     }
-    if (!f->initialised) {
-        return start(f, gyr, acc, NULL, dt);
-    }
-    if (!imufuse_dt_within(dt, f->settings.max_dt)) {
-        return update_off_range_dt(f, gyr.x, gyr.y, gyr.z, acc.x, acc.y, acc.z, NULL, dt);
+    if (!usual_sample(f, dt)) {
+        return update_unusual(f, gyr.x, gyr.y, gyr.z, acc.x, acc.y, acc.z, NULL, dt);
     }
     return update_started(f, gyr, acc, NULL, dt, 0u);
 }

@@ -98,6 +98,13 @@ static inline int imufuse_dt_within(imufuse_real dt, imufuse_real max_dt) {
     return imufuse_bits_of(dt) - 1u < imufuse_bits_of(max_dt);
 }
 
+/* The next representable value above a positive finite x. */
+static inline imufuse_real imufuse_next_up(imufuse_real x) {
+    imufuse_real_bits bits = imufuse_bits_of(x) + 1u;
+    memcpy(&x, &bits, sizeof x);
+    return x;
+}
+
 /* Finite (zero allowed), from its squared norm. */
 static inline int imufuse_squared_norm_finite(imufuse_real squared_norm) {
     return imufuse_bits_of(squared_norm) <= imufuse_bits_of(IMUFUSE_REAL_MAX);

@@ -76,6 +76,21 @@ typedef struct {
        in the earth frame over gravity_norm, (a_north, -a_east) / g in x, y
        (z unused), rad. */
     imufuse_vec3 inclination_error_lowpass;
+    /* ---- derived from the settings by init (settings change through
+       init, never by writing them here) ---- */
+    /* max_dt once started, 0 before: one compare admits the usual sample. */
+    imufuse_real started_max_dt;
+    /* 2 / tau_accelerometer (1/s: the low-pass rate, and twice the
+       feedback rate) and 2 / gravity_norm. */
+    imufuse_real lowpass_rate;
+    imufuse_real twice_inverse_gravity;
+    /* rest_gyro_threshold^2; 1 / bias_tau (0: bias learning off). */
+    imufuse_real rest_gyro_threshold_squared;
+    imufuse_real bias_rate;
+    /* The accelerometer's usable squared norms: [low, high), from the
+       finite-and-nonzero limits and accelerometer_rejection. */
+    imufuse_real accelerometer_squared_low;
+    imufuse_real accelerometer_squared_high;
     /* Magnetic reference: norm (sensor units) and the sine of the field's
        inclination above the horizontal (negative in the northern
        hemisphere), set by the first usable field; the accepted deviation
