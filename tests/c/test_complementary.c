@@ -115,6 +115,28 @@ static void test_rate_independence(void) {
     CHECK_NEAR(at_1000, butterworth_response(1), 0.01);
 }
 
+/*
+ * The low-pass state lives in the earth frame, so turning does not disturb
+ * it: a tilt error with the sensor spinning about the vertical at 3 rad/s
+ * decays as the same Butterworth response as at rest. (A sensor-frame state
+ * not turned with the gyro would point the correction the wrong way within
+ * a fraction of a turn.)
+ */
+static void test_inclination_response_while_turning(void) {
+    imufuse_complementary f;
+    const double theta0 = 1.0 * DEG, rate = 3.0, dt = 0.002, tau = 3.0;
+    int i, steps = (int)(tau / dt + 0.5);
+    imufuse_quat truth;
+    init_default(&f);
+    CHECK(imufuse_complementary_set_quaternion(&f, euler(theta0, 0, 0)) == 0);
+    for (i = 0; i < steps; i++) {
+        imufuse_complementary_update(&f, vec(0, 0, rate), vec(0, 0, 9.81), NULL, (imufuse_real)dt);
+    }
+    truth = imufuse_quat_make((imufuse_real)cos(rate * dt * steps / 2), 0, 0,
+                              (imufuse_real)sin(rate * dt * steps / 2));
+    CHECK_NEAR(inclination_error(f.output.quaternion, truth) / theta0, butterworth_response(1), 0.01);
+}
+
 /* Heading: first order, exp(-t / tau_m); the magnetometer never tilts. */
 static void test_heading_time_constant_and_no_tilt(void) {
     imufuse_complementary f;
@@ -278,6 +300,7 @@ int main(void) {
     RUN(test_variable_dt);
     RUN(test_inclination_time_constant);
     RUN(test_rate_independence);
+    RUN(test_inclination_response_while_turning);
     RUN(test_heading_time_constant_and_no_tilt);
     RUN(test_gyro_bias_at_rest);
     RUN(test_magnetic_disturbance);
