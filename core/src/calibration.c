@@ -4,6 +4,8 @@
  */
 #include "imufuse/calibration.h"
 
+#include "settings_internal.h"
+
 /* The longest window accepted, samples: over a day at 100 Hz, and still
    counted exactly in a float (below 2^24). */
 #define MAX_WINDOW_SAMPLES IMUFUSE_R(1e7)
@@ -15,19 +17,12 @@ void imufuse_rest_calibration_default_settings(imufuse_rest_calibration_settings
     s->max_accelerometer_deviation = IMUFUSE_R(0.5);
 }
 
-static int positive_finite(imufuse_real value) {
-    return value > 0 && value <= IMUFUSE_REAL_MAX;
-}
-
-static int nonnegative_finite(imufuse_real value) {
-    return value >= 0 && value <= IMUFUSE_REAL_MAX;
-}
-
 int imufuse_rest_calibration_init(imufuse_rest_calibration *c, const imufuse_rest_calibration_settings *s) {
     imufuse_real samples;
     if (!c || !s) return -1;
-    if (!positive_finite(s->window_duration) || !positive_finite(s->sample_rate)) return -1;
-    if (!nonnegative_finite(s->max_gyro_deviation) || !nonnegative_finite(s->max_accelerometer_deviation))
+    if (!imufuse_setting_positive(s->window_duration) || !imufuse_setting_positive(s->sample_rate)) return -1;
+    if (!imufuse_setting_nonnegative(s->max_gyro_deviation) ||
+        !imufuse_setting_nonnegative(s->max_accelerometer_deviation))
         return -1;
     samples = s->window_duration * s->sample_rate + IMUFUSE_R(0.5); /* rounded below */
     if (!(samples >= 2 && samples <= MAX_WINDOW_SAMPLES)) return -1;

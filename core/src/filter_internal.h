@@ -21,6 +21,7 @@
 
 #include "imufuse/attitude.h"
 #include "imufuse/tilt.h"
+#include "settings_internal.h"
 
 /*
  * A squared norm below this has no usable direction (denormal-small inputs
@@ -396,18 +397,6 @@ static inline uint32_t imufuse_reject_sample(imufuse_attitude *output, int initi
 /* True when the sample may be used at all (gyro finite, dt usable). */
 static inline int imufuse_sample_usable(imufuse_vec3 gyr, imufuse_real dt, imufuse_real max_dt) {
     return imufuse_vec3_all_finite(gyr) && imufuse_classify_dt(dt, max_dt) != IMUFUSE_DT_REJECTED;
-}
-
-/*
- * Settings checks for init: a gain or time constant must be finite and
- * >= 0 (or > 0); NaN fails both comparisons.
- */
-static inline int imufuse_setting_nonnegative(imufuse_real value) {
-    return value >= IMUFUSE_R(0.0) && value <= IMUFUSE_REAL_MAX;
-}
-
-static inline int imufuse_setting_positive(imufuse_real value) {
-    return value > IMUFUSE_R(0.0) && value <= IMUFUSE_REAL_MAX;
 }
 
 /*

@@ -4,6 +4,8 @@
  */
 #include "imufuse/smoothing.h"
 
+#include "settings_internal.h"
+
 /* ---- compensated sum ---- */
 
 /* Knuth's TwoSum: *sum + *error == a + b exactly, *sum = fl(a + b). No
@@ -180,10 +182,6 @@ imufuse_vec3 imufuse_moving_average_vec3_update(imufuse_moving_average_vec3 *m, 
 
 /* ---- exponential smoothing ---- */
 
-static int positive_finite(imufuse_real value) {
-    return value > 0 && value <= IMUFUSE_REAL_MAX;
-}
-
 /*
  * 1 - exp(-u) for u >= 0 without the cancellation of 1 - exp(-u) at small u
  * (which would cost alpha most of its digits when tau spans many samples):
@@ -200,7 +198,7 @@ static imufuse_real one_minus_exp_negative(imufuse_real u) {
 
 imufuse_real imufuse_smoothing_alpha_from_time_constant(imufuse_real time_constant, imufuse_real sample_rate) {
     imufuse_real alpha;
-    if (!positive_finite(time_constant) || !positive_finite(sample_rate)) return -1;
+    if (!imufuse_setting_positive(time_constant) || !imufuse_setting_positive(sample_rate)) return -1;
     alpha = one_minus_exp_negative(1 / (time_constant * sample_rate));
     /* A time constant far above the sample period rounds alpha to 0 (no
        response at all): keep the smallest positive step instead. */
@@ -208,7 +206,7 @@ imufuse_real imufuse_smoothing_alpha_from_time_constant(imufuse_real time_consta
 }
 
 imufuse_real imufuse_smoothing_alpha_from_cutoff(imufuse_real cutoff_frequency, imufuse_real sample_rate) {
-    if (!positive_finite(cutoff_frequency) || !positive_finite(sample_rate)) return -1;
+    if (!imufuse_setting_positive(cutoff_frequency) || !imufuse_setting_positive(sample_rate)) return -1;
     if (cutoff_frequency > sample_rate / 2) return -1;
     return imufuse_smoothing_alpha_from_time_constant(1 / (2 * IMUFUSE_PI * cutoff_frequency), sample_rate);
 }
