@@ -1,22 +1,31 @@
 /*
  * bench/mcu/harness.c - instruction counts of the core's filter updates on
  * the Cortex-M4F, under QEMU (mps2-an386) with -icount shift=0, where the
- * virtual clock advances exactly one nanosecond per executed instruction.
+ * virtual clock advances exactly one nanosecond per executed instruction;
+ * and of the anchors: the textbook Madgwick and Mahony updates
+ * (bench/mcu/anchors) and, in the image built with BENCH_WITH_FUSION=1,
+ * x-io Fusion.
  *
  * The samples come from a replay file (firmware/board/qemu_mps2/replay.h)
  * read by semihosting before any measurement. For each filter and mode
  * (6D: magnetometer NULL, 9D: with it) the filter starts on the first
  * WARMUP_SAMPLES samples (its initialisation is not measured), then
  * SysTick, counting the 25 MHz processor clock, is read before and after
- * the updates of the remaining samples. The same loop around an empty
- * update (null_update) gives the loop and call overhead, which run.py
- * subtracts. A loop of a known number of instructions (calibrate) gives
- * instructions per SysTick count, so that nothing is assumed about how QEMU
- * maps instructions to the clock.
+ * the updates of the remaining samples. Before each filter, the same loop
+ * around an empty update that receives every argument (null_update) gives
+ * the loop and argument-passing overhead, which run.py subtracts, so that
+ * what remains is the update function's own instructions; the loop around
+ * an empty update whose arguments are dropped (bare_null_update) gives
+ * what the argument passing costs. A loop of a known number of
+ * instructions (calibrate) gives instructions per SysTick count, so that
+ * nothing is assumed about how QEMU maps instructions to the clock.
  *
- * Output, one line per measurement on the semihosting console:
+ * Output on the semihosting console:
  *   CALIBRATION <instructions> <ticks>
- *   MEASURE <filter> <mode> <updates> <ticks>     (filter "null": overhead)
+ *   MEASURE <filter> <mode> <updates> <ticks>  (filter "null", "bare_null":
+ *                                               the overheads, before each filter)
+ *   QUATERNION <filter> <mode> <w> <x> <y> <z> (the final orientation, the
+ *                                               bits of each float in decimal)
  * Command line (-semihosting-config arg=...): "<replay path> [trace]". With
  * "trace" each loop runs TRACE_UPDATES updates between calls of
  * trace_begin() and trace_end(), for run.py to count the executed opcodes
@@ -246,74 +255,101 @@ uint32_t bare_null_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, cons
         }                                                                                              \
     } while (0)
 
-/* Warm-up, measured pass, and the final orientation (for run.py's check
-   that every filter and anchor tracked the motion). */
+/* One filter's measurement: the two null loops, the warm-up, the measured
+   pass, the final orientation (for run.py's check that every filter and
+   anchor tracked the motion). Each filter is measured in a small function
+   of its own, beside its own null loops: every expansion of the loop is
+   compiled on its own (register choice, literal pools placed inside a long
+   function's loop), and run.py checks in the trace that the loop around
+   the filter executes as many instructions per update as around the null.
+   The mode passes through an empty asm so that GCC cannot fold it: a loop
+   that knows the magnetometer is NULL drops its copy (6 instructions). */
 #define MEASURE_FILTER(name, mode_is_9d, table, filter_pointer, update_function, final_quaternion)      \
     do {                                                                                               \
-        WARM_UP(mode_is_9d, table, filter_pointer, update_function);                                   \
-        MEASURE_PASS(name, mode_is_9d, table, filter_pointer, update_function);                        \
-        print_quaternion(name, (mode_is_9d) ? "9D" : "6D", final_quaternion);                          \
+        int mode = (mode_is_9d);                                                                       \
+        __asm__ volatile("" : "+r"(mode));                                                             \
+        MEASURE_PASS("null", mode, table, filter_pointer, null_update);                                \
+        MEASURE_PASS("bare_null", mode, table, filter_pointer, bare_null_update);                      \
+        WARM_UP(mode, table, filter_pointer, update_function);                                         \
+        MEASURE_PASS(name, mode, table, filter_pointer, update_function);                              \
+        print_quaternion(name, mode ? "9D" : "6D", final_quaternion);                                  \
     } while (0)
 
-/* The anchors start where the core's filters start: the tilt of the first
-   accelerometer sample, heading 0. */
+#define MEASUREMENT __attribute__((noinline))
+
+static void measure_madgwick(int nine_d) MEASUREMENT;
+static void measure_madgwick(int nine_d)
+{
+    static imufuse_madgwick filter;
+    (void)imufuse_madgwick_init(&filter, NULL);
+    MEASURE_FILTER("madgwick", nine_d, samples, &filter, imufuse_madgwick_update, filter.output.quaternion);
+}
+
+static void measure_mahony(int nine_d) MEASUREMENT;
+static void measure_mahony(int nine_d)
+{
+    static imufuse_mahony filter;
+    (void)imufuse_mahony_init(&filter, NULL);
+    MEASURE_FILTER("mahony", nine_d, samples, &filter, imufuse_mahony_update, filter.output.quaternion);
+}
+
+static void measure_complementary(int nine_d) MEASUREMENT;
+static void measure_complementary(int nine_d)
+{
+    static imufuse_complementary filter;
+    (void)imufuse_complementary_init(&filter, NULL);
+    MEASURE_FILTER("complementary", nine_d, samples, &filter, imufuse_complementary_update,
+                   filter.output.quaternion);
+}
+
+static void measure_classic(int nine_d) MEASUREMENT;
+static void measure_classic(int nine_d)
+{
+    static imufuse_classic filter;
+    (void)imufuse_classic_init(&filter, NULL);
+    MEASURE_FILTER("classic", nine_d, samples, &filter, imufuse_classic_update, filter.output.quaternion);
+}
+
+/* The textbook forms are 6D. They start where the core's filters start
+   (the tilt of the first accelerometer sample, heading 0), with the core's
+   default gains. */
 static imufuse_quat start_orientation(void)
 {
     return imufuse_tilt_quaternion(accelerometer_of(samples, 0), NULL);
 }
 
-/* The textbook forms (6D: nothing is measured in 9D), with the core's
-   default gains. Every function that holds measured loops measures its own
-   null loops first: each expansion of the loop is compiled on its own. */
-static void measure_textbook(int nine_d, imufuse_real beta, imufuse_real kp) __attribute__((noinline));
-static void measure_textbook(int nine_d, imufuse_real beta, imufuse_real kp)
+static void measure_textbook_madgwick(void) MEASUREMENT;
+static void measure_textbook_madgwick(void)
 {
-    static textbook_madgwick plain_madgwick;
-    static textbook_mahony plain_mahony;
-    static int null_filter;
-    int mode = nine_d;
-    if (nine_d) {
-        return;
-    }
-    /* The loops must not know that the mode is 6D (see measure_mode). */
-    __asm__ volatile("" : "+r"(mode));
-    MEASURE_PASS("null", mode, samples, &null_filter, null_update);
-    MEASURE_PASS("bare_null", mode, samples, &null_filter, bare_null_update);
-    plain_madgwick.quaternion = start_orientation();
-    plain_madgwick.beta = beta;
-    MEASURE_FILTER("textbook_madgwick", mode, samples, &plain_madgwick, textbook_madgwick_update,
-                   plain_madgwick.quaternion);
-    plain_mahony.quaternion = start_orientation();
-    plain_mahony.kp = kp;
-    MEASURE_FILTER("textbook_mahony", mode, samples, &plain_mahony, textbook_mahony_update, plain_mahony.quaternion);
+    static textbook_madgwick filter;
+    imufuse_madgwick_settings defaults;
+    imufuse_madgwick_default_settings(&defaults);
+    filter.quaternion = start_orientation();
+    filter.beta = defaults.beta;
+    MEASURE_FILTER("textbook_madgwick", 0, samples, &filter, textbook_madgwick_update, filter.quaternion);
 }
 
-static void measure_mode(int nine_d) __attribute__((noinline));
-static void measure_mode(int nine_d)
+static void measure_textbook_madgwick_unit_norm(void) MEASUREMENT;
+static void measure_textbook_madgwick_unit_norm(void)
 {
-    static imufuse_madgwick madgwick;
-    static imufuse_mahony mahony;
-    static imufuse_complementary complementary;
-    static imufuse_classic classic;
-    static int null_filter;
+    static textbook_madgwick filter;
+    imufuse_madgwick_settings defaults;
+    imufuse_madgwick_default_settings(&defaults);
+    filter.quaternion = start_orientation();
+    filter.beta = defaults.beta;
+    MEASURE_FILTER("textbook_madgwick_unit_norm", 0, samples, &filter, textbook_madgwick_unit_norm_update,
+                   filter.quaternion);
+}
 
-    /* GCC must not learn the mode: a pass where it knows the magnetometer is
-       NULL drops the magnetometer copy from its loop (6 instructions), and
-       that loop would no longer match the null's. */
-    __asm__ volatile("" : "+r"(nine_d));
-    MEASURE_PASS("null", nine_d, samples, &null_filter, null_update);
-    MEASURE_PASS("bare_null", nine_d, samples, &null_filter, bare_null_update);
-
-    (void)imufuse_madgwick_init(&madgwick, NULL);
-    MEASURE_FILTER("madgwick", nine_d, samples, &madgwick, imufuse_madgwick_update, madgwick.output.quaternion);
-    (void)imufuse_mahony_init(&mahony, NULL);
-    MEASURE_FILTER("mahony", nine_d, samples, &mahony, imufuse_mahony_update, mahony.output.quaternion);
-    (void)imufuse_complementary_init(&complementary, NULL);
-    MEASURE_FILTER("complementary", nine_d, samples, &complementary, imufuse_complementary_update,
-                   complementary.output.quaternion);
-    (void)imufuse_classic_init(&classic, NULL);
-    MEASURE_FILTER("classic", nine_d, samples, &classic, imufuse_classic_update, classic.output.quaternion);
-    measure_textbook(nine_d, madgwick.settings.beta, mahony.settings.kp);
+static void measure_textbook_mahony(void) MEASUREMENT;
+static void measure_textbook_mahony(void)
+{
+    static textbook_mahony filter;
+    imufuse_mahony_settings defaults;
+    imufuse_mahony_default_settings(&defaults);
+    filter.quaternion = start_orientation();
+    filter.kp = defaults.kp;
+    MEASURE_FILTER("textbook_mahony", 0, samples, &filter, textbook_mahony_update, filter.quaternion);
 }
 
 #if BENCH_WITH_FUSION
@@ -329,21 +365,36 @@ static void convert_for_fusion(void)
     }
 }
 
-/* x-io Fusion in both modes, with its own null loops (this function's loop
-   code, compiled separately from measure_mode's). */
-static void measure_fusion(int nine_d) __attribute__((noinline));
-static void measure_fusion(int nine_d)
+static void measure_fusion(int nine_d, int with_rejection) MEASUREMENT;
+static void measure_fusion(int nine_d, int with_rejection)
 {
-    static FusionAhrs fusion;
-    static int null_filter;
-    __asm__ volatile("" : "+r"(nine_d)); /* see measure_mode */
-    MEASURE_PASS("null", nine_d, fusion_samples, &null_filter, null_update);
-    MEASURE_PASS("bare_null", nine_d, fusion_samples, &null_filter, bare_null_update);
-    fusion_adapter_start(&fusion, samples[0][10], start_orientation());
-    MEASURE_FILTER("fusion", nine_d, fusion_samples, &fusion, fusion_adapter_update,
-                   fusion_adapter_quaternion(&fusion));
+    static FusionAhrs filter;
+    fusion_adapter_start(&filter, samples[0][10], start_orientation(), with_rejection);
+    MEASURE_FILTER(with_rejection ? "fusion_rejection" : "fusion", nine_d, fusion_samples, &filter,
+                   fusion_adapter_update, fusion_adapter_quaternion(&filter));
 }
 #endif
+
+static void measure_all(void)
+{
+    int nine_d;
+    for (nine_d = 0; nine_d <= 1; nine_d++) {
+        measure_madgwick(nine_d);
+        measure_mahony(nine_d);
+        measure_complementary(nine_d);
+        measure_classic(nine_d);
+    }
+    measure_textbook_madgwick();
+    measure_textbook_madgwick_unit_norm();
+    measure_textbook_mahony();
+#if BENCH_WITH_FUSION
+    convert_for_fusion();
+    for (nine_d = 0; nine_d <= 1; nine_d++) {
+        measure_fusion(nine_d, 0);
+        measure_fusion(nine_d, 1);
+    }
+#endif
+}
 
 static int load_samples(const char *path)
 {
@@ -387,13 +438,7 @@ int main(void)
     print(" ");
     print_number(calibration_ticks);
     print("\n");
-    measure_mode(0);
-    measure_mode(1);
-#if BENCH_WITH_FUSION
-    convert_for_fusion();
-    measure_fusion(0);
-    measure_fusion(1);
-#endif
+    measure_all();
     print("DONE\n");
     semihosting_exit(1);
 }

@@ -65,8 +65,9 @@ CLOCK_HZ = 72e6
 CPI_FACTOR = 1.25
 DIVIDE_SQRT_EXTRA_CYCLES = 13
 FILTERS = ["madgwick", "mahony", "complementary", "classic"]
-ANCHORS = [("textbook_madgwick", "textbook Madgwick"), ("textbook_mahony", "textbook Mahony"),
-           ("fusion", "x-io Fusion")]
+ANCHORS = [("textbook_madgwick", "textbook Madgwick"), ("textbook_madgwick_unit_norm", "  |q|=1 form"),
+           ("textbook_mahony", "textbook Mahony"), ("fusion", "x-io Fusion"),
+           ("fusion_rejection", "  with rejection")]
 MODES = ("6D", "9D")
 NULL = "null"            # harness.c: the empty update that takes every argument
 BARE_NULL = "bare_null"  # harness.c: the empty update whose arguments are dropped
@@ -277,12 +278,13 @@ def traced_segments(log: Path, begin: int, end: int) -> list[list[int]]:
 
 
 def loop_body(pcs: list[int], symbols: dict, updates: int) -> Counter:
-    """address -> executions per update of the instructions of the harness's measured loop:
+    """address -> whole executions per update of the instructions of the harness's measured loop:
     those in its measure_* functions that run once per update (or more), not the ones
     before and after the loop."""
     ranges = [(start, start + size) for name, (start, size) in symbols.items() if name.startswith("measure_")]
     counts = Counter(pc for pc in pcs if any(lo <= pc < hi for lo, hi in ranges))
-    return Counter({pc: n / updates for pc, n in counts.items() if n >= updates})
+    # An instruction both before the loop and in it runs updates + 1 times: once per update.
+    return Counter({pc: n // updates for pc, n in counts.items() if n >= updates})
 
 
 def trace_segments(elf: Path, replay: Path, symbols: dict):
@@ -329,7 +331,7 @@ def add_trace(result: ImageResult, elf: Path, replay: Path, symbols: dict, null_
 
 def measure_image(elf: Path, replay: Path, trace: bool, only: str | None = None) -> ImageResult:
     """Two clock runs (must be identical) and, unless skipped, the traced run; with
-    `only`, the rows of that filter alone are kept."""
+    `only`, the rows of the filters whose name starts with it alone are kept."""
     symbols = function_symbols(elf)
     null_body = straight_line_length(disassembly(elf), *symbols["null_update"])
     first = parse_output(run_qemu(elf, str(replay), [], 120))
@@ -342,8 +344,8 @@ def measure_image(elf: Path, replay: Path, trace: bool, only: str | None = None)
     if trace:
         add_trace(result, elf, replay, symbols, null_body)
     if only is not None:
-        result.rows = {key: row for key, row in result.rows.items() if key[0] == only}
-        result.histograms = {key: ops for key, ops in result.histograms.items() if key[0] == only}
+        result.rows = {key: row for key, row in result.rows.items() if key[0].startswith(only)}
+        result.histograms = {key: ops for key, ops in result.histograms.items() if key[0].startswith(only)}
     return result
 
 
@@ -483,15 +485,18 @@ def print_filters(ours: ImageResult, reference, elf: Path) -> None:
 def print_anchors(ours: ImageResult, fusion: ImageResult | None, fusion_note: str, reference) -> None:
     print("\nAnchors, measured here in the same loop and counted the same way:")
     for name, label in ANCHORS:
-        source = fusion if name == "fusion" else ours
+        source = fusion if name.startswith("fusion") else ours
         for mode in MODES:
             if source is not None and (name, mode) in source.rows:
                 print(table_row(label, mode, source.rows[(name, mode)], reference, None))
     if fusion is None:
         print(f"x-io Fusion: not measured ({fusion_note})")
     else:
-        print(f"x-io Fusion = {fusion_note} (its default settings, ENU, start-up ramp skipped; issue 4 quoted "
-              f"{FUSION_ISSUE_FIGURES} for an older version); the textbook forms: bench/mcu/anchors.")
+        print(f"x-io Fusion = {fusion_note}, ENU, start-up ramp skipped: its default settings (no rejection) "
+              "and, 'with rejection', its README's (gyro range 2000 deg/s, acceleration and magnetic rejection "
+              f"10 deg, 5 s recovery). Issue 4 quoted {FUSION_ISSUE_FIGURES} for an older version.")
+    print("Textbook forms (bench/mcu/anchors): no input checks, Lomont's inverse square root; Madgwick as the "
+          "2010 report expands J^T f, and in its |q|=1 form (the same step in fewer operations).")
     print(f"{VQF_ISSUE_FIGURE[0]}: {VQF_ISSUE_FIGURE[1]} (issue 4's figure, not measured here).")
 
 

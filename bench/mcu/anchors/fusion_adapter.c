@@ -16,12 +16,18 @@ static FusionVector fusion_vector(imufuse_vec3 v)
     return out;
 }
 
-void fusion_adapter_start(FusionAhrs *ahrs, imufuse_real dt, imufuse_quat start)
+void fusion_adapter_start(FusionAhrs *ahrs, imufuse_real dt, imufuse_quat start, int with_rejection)
 {
     FusionAhrsSettings settings = fusionAhrsDefaultSettings;
     FusionQuaternion q;
     settings.convention = FusionConventionEnu;
     settings.sampleRate = 1.0f / dt;
+    if (with_rejection) {
+        settings.gyroscopeRange = 2000.0f;
+        settings.accelerationRejection = 10.0f;
+        settings.magneticRejection = 10.0f;
+        settings.rejectionTimeout = 5.0f;
+    }
     FusionAhrsInitialise(ahrs);
     FusionAhrsSetSettings(ahrs, &settings);
     FusionAhrsSetSamplePeriod(ahrs, dt);

@@ -19,11 +19,16 @@
 #include "Fusion.h"
 #include "imufuse/quaternion.h"
 
-/* Fusion's default settings (FusionAhrsInitialise) with the ENU convention,
-   the sample period dt (set once: the recording's rate is constant), the
-   start-up gain ramp skipped (so that its steady state is measured) and the
-   start orientation `start` (sensor -> ENU, the convention of both). */
-void fusion_adapter_start(FusionAhrs *ahrs, imufuse_real dt, imufuse_quat start);
+/* Fusion's default settings (FusionAhrsInitialise: gain 0.5, no gyro
+   overrange detection, no acceleration or magnetic rejection) with the ENU
+   convention, the sample period dt (set once: the recording's rate is
+   constant), the start-up gain ramp skipped (so that its steady state is
+   measured) and the start orientation `start` (sensor -> ENU, the
+   convention of both). With `with_rejection`, the settings of Fusion's
+   README example instead: gyro range 2000 deg/s, acceleration and magnetic
+   rejection at 10 deg, recovery after 5 s, the features that correspond to
+   our filters' gating. */
+void fusion_adapter_start(FusionAhrs *ahrs, imufuse_real dt, imufuse_quat start, int with_rejection);
 /* gyr deg/s, acc g, mag any unit or NULL (6D); dt is unused (see start). */
 uint32_t fusion_adapter_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc, const imufuse_vec3 *mag,
                                imufuse_real dt);

@@ -35,6 +35,9 @@ typedef struct {
 
 uint32_t textbook_madgwick_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc,
                                   const imufuse_vec3 *mag, imufuse_real dt);
+/* The same filter with the gradient in its |q| = 1 form (textbook_madgwick.c). */
+uint32_t textbook_madgwick_unit_norm_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc,
+                                            const imufuse_vec3 *mag, imufuse_real dt);
 uint32_t textbook_mahony_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc,
                                 const imufuse_vec3 *mag, imufuse_real dt);
 
