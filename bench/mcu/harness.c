@@ -318,14 +318,22 @@ static imufuse_quat start_orientation(void)
     return imufuse_tilt_quaternion(accelerometer_of(samples, 0), NULL);
 }
 
-static void measure_textbook_madgwick(void) MEASUREMENT;
-static void measure_textbook_madgwick(void)
+/* The textbook Madgwick's start, with the core's default beta. */
+static textbook_madgwick textbook_madgwick_start(void)
 {
-    static textbook_madgwick filter;
+    textbook_madgwick filter;
     imufuse_madgwick_settings defaults;
     imufuse_madgwick_default_settings(&defaults);
     filter.quaternion = start_orientation();
     filter.beta = defaults.beta;
+    return filter;
+}
+
+static void measure_textbook_madgwick(void) MEASUREMENT;
+static void measure_textbook_madgwick(void)
+{
+    static textbook_madgwick filter;
+    filter = textbook_madgwick_start();
     MEASURE_FILTER("textbook_madgwick", 0, samples, &filter, textbook_madgwick_update, filter.quaternion);
 }
 
@@ -333,10 +341,7 @@ static void measure_textbook_madgwick_unit_norm(void) MEASUREMENT;
 static void measure_textbook_madgwick_unit_norm(void)
 {
     static textbook_madgwick filter;
-    imufuse_madgwick_settings defaults;
-    imufuse_madgwick_default_settings(&defaults);
-    filter.quaternion = start_orientation();
-    filter.beta = defaults.beta;
+    filter = textbook_madgwick_start();
     MEASURE_FILTER("textbook_madgwick_unit_norm", 0, samples, &filter, textbook_madgwick_unit_norm_update,
                    filter.quaternion);
 }
@@ -348,7 +353,7 @@ static void measure_textbook_mahony(void)
     imufuse_mahony_settings defaults;
     imufuse_mahony_default_settings(&defaults);
     filter.quaternion = start_orientation();
-    filter.kp = defaults.kp;
+    filter.kp = defaults.kp; /* the core's default */
     MEASURE_FILTER("textbook_mahony", 0, samples, &filter, textbook_mahony_update, filter.quaternion);
 }
 

@@ -60,4 +60,16 @@ static inline float textbook_inverse_sqrt(float x)
     return y * (1.5f - 0.5f * x * y * y);
 }
 
+/* q scaled to unit length with the approximate inverse square root: the
+   last step of both updates. */
+static inline imufuse_quat textbook_normalised(imufuse_quat q)
+{
+    const float scale = textbook_inverse_sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+    q.w *= scale;
+    q.x *= scale;
+    q.y *= scale;
+    q.z *= scale;
+    return q;
+}
+
 #endif /* BENCH_MCU_TEXTBOOK_H */

@@ -55,17 +55,6 @@ INLINED imufuse_quat gyro_rate(imufuse_quat q, imufuse_vec3 gyr)
     return rate;
 }
 
-/* g scaled to unit length. */
-INLINED imufuse_quat normalised_step(imufuse_quat g)
-{
-    const float scale = textbook_inverse_sqrt(g.w * g.w + g.x * g.x + g.y * g.y + g.z * g.z);
-    g.w *= scale;
-    g.x *= scale;
-    g.y *= scale;
-    g.z *= scale;
-    return g;
-}
-
 /* J^T f for the unit accelerometer a, normalised to a unit step: the
    report's expansion. */
 INLINED imufuse_quat report_gradient(imufuse_quat q, imufuse_vec3 a)
@@ -81,7 +70,7 @@ INLINED imufuse_quat report_gradient(imufuse_quat q, imufuse_vec3 a)
     g.y = 4.0f * ww * q.y + four_y * zz - four_y + eight_y * xx + eight_y * yy + two_w * a.x - two_z * a.y
           + four_y * a.z;
     g.z = 4.0f * xx * q.z + 4.0f * yy * q.z - two_x * a.x - two_y * a.y;
-    return normalised_step(g);
+    return textbook_normalised(g);
 }
 
 /* The same direction from the |q| = 1 form (see the top of the file). */
@@ -94,7 +83,7 @@ INLINED imufuse_quat unit_norm_gradient(imufuse_quat q, imufuse_vec3 a)
     g.x = 2.0f * q.x * t - q.z * a.x - q.w * a.y;
     g.y = 2.0f * q.y * t + q.w * a.x - q.z * a.y;
     g.z = 2.0f * q.z * s - q.x * a.x - q.y * a.y;
-    return normalised_step(g);
+    return textbook_normalised(g);
 }
 
 /* One update; `unit_norm_form` is a constant in each caller, so that each
@@ -104,11 +93,10 @@ INLINED uint32_t madgwick_step(textbook_madgwick *f, imufuse_vec3 gyr, imufuse_v
 {
     imufuse_quat q = f->quaternion;
     imufuse_quat rate = gyro_rate(q, gyr);
-    float scale;
     if (!(acc.x == 0.0f && acc.y == 0.0f && acc.z == 0.0f)) {
+        const float scale = textbook_inverse_sqrt(acc.x * acc.x + acc.y * acc.y + acc.z * acc.z);
         imufuse_vec3 a;
         imufuse_quat step;
-        scale = textbook_inverse_sqrt(acc.x * acc.x + acc.y * acc.y + acc.z * acc.z);
         a.x = acc.x * scale;
         a.y = acc.y * scale;
         a.z = acc.z * scale;
@@ -122,11 +110,7 @@ INLINED uint32_t madgwick_step(textbook_madgwick *f, imufuse_vec3 gyr, imufuse_v
     q.x += rate.x * dt;
     q.y += rate.y * dt;
     q.z += rate.z * dt;
-    scale = textbook_inverse_sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-    f->quaternion.w = q.w * scale;
-    f->quaternion.x = q.x * scale;
-    f->quaternion.y = q.y * scale;
-    f->quaternion.z = q.z * scale;
+    f->quaternion = textbook_normalised(q);
     return 0u;
 }
 

@@ -32,16 +32,11 @@ uint32_t textbook_mahony_update(void *filter, imufuse_vec3 gyr, imufuse_vec3 acc
     const float hy = (gyr.y + f->kp * (az * vx - ax * vz)) * half_dt;
     const float hz = (gyr.z + f->kp * (ax * vy - ay * vx)) * half_dt;
     imufuse_quat next;
-    float norm_scale;
     (void)mag;
     next.w = q.w - q.x * hx - q.y * hy - q.z * hz;
     next.x = q.x + q.w * hx + q.y * hz - q.z * hy;
     next.y = q.y + q.w * hy - q.x * hz + q.z * hx;
     next.z = q.z + q.w * hz + q.x * hy - q.y * hx;
-    norm_scale = textbook_inverse_sqrt(next.w * next.w + next.x * next.x + next.y * next.y + next.z * next.z);
-    f->quaternion.w = next.w * norm_scale;
-    f->quaternion.x = next.x * norm_scale;
-    f->quaternion.y = next.y * norm_scale;
-    f->quaternion.z = next.z * norm_scale;
+    f->quaternion = textbook_normalised(next);
     return 0u;
 }
