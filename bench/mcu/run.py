@@ -312,7 +312,10 @@ def add_trace(result: ImageResult, elf: Path, replay: Path, symbols: dict, null_
             pcs_of[(name, mode)] = (pcs, ticks)
             continue
         null_pcs, null_ticks = pcs_of[(NULL, mode)]
+        # The update's own opcodes: the pass's, less the empty update's loop (which
+        # includes the empty update's MOVS and BX LR, counted back in `traced`).
         histogram = Counter(opcodes.get(pc, "?").split(".")[0] for pc in pcs)
+        histogram.subtract(Counter(opcodes.get(pc, "?").split(".")[0] for pc in null_pcs))
         row = result.rows[(name, mode)]
         row.traced = (len(pcs) - len(null_pcs)) / updates + null_body
         row.slow = sum(n for op, n in histogram.items() if op in ("vdiv", "vsqrt")) / updates
@@ -551,7 +554,8 @@ def parse_arguments():
     parser.add_argument("--no-trace", action="store_true", help="skip the execution-log runs")
     parser.add_argument("--no-fusion", action="store_true", help="do not fetch, build and measure x-io Fusion")
     parser.add_argument("--histogram", action="store_true",
-                        help="also print the executed opcodes per update of each filter (from the trace)")
+                        help="also print the executed opcodes per update of each filter (from the trace, "
+                             "less the empty update's loop)")
     args = parser.parse_args()
     if args.build_dir is None:
         args.build_dir = args.elf.resolve().parent.parent
