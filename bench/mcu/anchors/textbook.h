@@ -9,7 +9,8 @@
  * accelerometer any unit, magnetometer pointer, dt s) so that the harness's
  * measured loop around them is the same code as around the core's updates;
  * the magnetometer is ignored (6D) and they return 0 (no flags), as the
- * loop adds up the returned flags.
+ * loop adds up the returned flags. check_textbook.py (beside this file)
+ * compares them on the host with the papers' formulas written in numpy.
  */
 #ifndef BENCH_MCU_TEXTBOOK_H
 #define BENCH_MCU_TEXTBOOK_H
