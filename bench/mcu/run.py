@@ -88,7 +88,7 @@ class Recording:
     mag: np.ndarray
     dt: np.ndarray
     source: str
-    final_reference: np.ndarray | None  # optical [w x y z] at the last sample, if finite
+    final_reference: np.ndarray | None  # true [w x y z] at the last sample (optical, if finite)
 
 
 @dataclass
@@ -133,15 +133,44 @@ def load_samples(n: int) -> Recording:
         final_reference = reference if np.all(np.isfinite(reference)) else None
     else:
         rate = 285.714
-        rng = np.random.default_rng(7)
-        t = np.arange(n) / rate
-        gyr = np.stack([np.sin(2 * t), np.cos(1.3 * t), 0.5 * np.sin(0.7 * t)], 1).astype(np.float32)
-        acc = (np.array([0.3, -0.2, 9.8]) + rng.normal(0, 0.05, (n, 3))).astype(np.float32)
-        mag = (np.array([15.0, 20.0, -40.0]) + rng.normal(0, 0.3, (n, 3))).astype(np.float32)
+        gyr, acc, mag, final_reference = synthetic_motion(n, rate)
         source = "synthetic motion (no BROAD recordings found)"
-        final_reference = None
     dt = np.full(len(gyr), 1.0 / rate, dtype=np.float32)
     return Recording(gyr, acc, mag, dt, source, final_reference)
+
+
+def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+def synthetic_motion(n: int, rate: float):
+    """A seeded rotation whose gyro, accelerometer (gravity only) and magnetometer agree:
+    the orientation is the gyro integrated exactly (constant rate over each sample), the
+    other two are earth's up and field seen from it, with noise; and the final orientation."""
+    rng = np.random.default_rng(7)
+    t = np.arange(n) / rate
+    gyr = np.stack([np.sin(2 * t), np.cos(1.3 * t), 0.5 * np.sin(0.7 * t)], 1)
+    q = np.array([1.0, 0.0, 0.0, 0.0])
+    acc = np.empty((n, 3))
+    mag = np.empty((n, 3))
+    for i in range(n):
+        angle = np.linalg.norm(gyr[i]) / rate
+        axis = gyr[i] / max(np.linalg.norm(gyr[i]), 1e-12)
+        q = quaternion_product(q, np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis]))
+        acc[i] = 9.81 * up_in_sensor(q)
+        mag[i] = to_sensor(q, np.array([0.0, 20.0, -40.0]))
+    acc += rng.normal(0, 0.05, (n, 3))
+    mag += rng.normal(0, 0.3, (n, 3))
+    return gyr.astype(np.float32), acc.astype(np.float32), mag.astype(np.float32), q
+
+
+def to_sensor(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """An earth vector in sensor coordinates: q* (x) v (x) q."""
+    conjugate = q * np.array([1.0, -1.0, -1.0, -1.0])
+    return quaternion_product(quaternion_product(conjugate, np.concatenate([[0.0], v])), q)[1:]
 
 
 def write_replay(path: Path, recording: Recording) -> None:
@@ -574,8 +603,8 @@ def main() -> int:
         ours = measure_image(args.elf, replay, not args.no_trace)
         fusion = measure_image(fusion_elf, replay, not args.no_trace, "fusion") if fusion_elf else None
     reference = recording.final_reference
-    reference_name = "the optical reference at the last sample"
-    if reference is None:
+    reference_name = "the reference (optical, or the synthetic truth) at the last sample"
+    if reference is None:  # the optical reference lost the markers there
         reference, reference_name = ours.rows[("madgwick", "6D")].quaternion, "imufuse Madgwick 6D's"
     print_preamble(recording, ours, reference_name)
     print_filters(ours, reference, args.elf)
