@@ -26,13 +26,13 @@ test: toolchain install ctest firmware-test
 toolchain:
 	bash scripts/setup-toolchain.sh
 
-# A virtual environment with the build tools and the test extras.
+# A virtual environment with the build backend (the install below builds
+# without isolation, so that the CMake build stays incremental); the
+# package's own dependencies and test extras come from pyproject.toml there.
 $(VENV)/.ready: pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) install -q --upgrade pip
-	$(PIP) install -q "scikit-build-core>=0.10" "nanobind>=2.4" "numpy>=1.23" \
-	    "scipy>=1.9" "h5py>=3.7" "matplotlib>=3.6" \
-	    "pytest>=7" "vqf>=2.0" "imufusion>=1.2" "ahrs>=0.3.1" "pyserial>=3.5"
+	$(PIP) install -q "scikit-build-core>=0.10" "nanobind>=2.4"
 	touch $@
 
 setup: $(VENV)/.ready

@@ -12,15 +12,12 @@ command -v ninja >/dev/null || need+=(ninja-build)
 command -v g++ >/dev/null || need+=(g++)
 [ ${#need[@]} -eq 0 ] && exit 0
 
-if command -v apt-get >/dev/null && [ "$(id -u)" = 0 ]; then
-  echo "setup: installing ${need[*]}"
-  apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
-elif command -v apt-get >/dev/null && command -v sudo >/dev/null; then
-  echo "setup: installing ${need[*]} (sudo)"
-  sudo apt-get update -qq
-  sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
-else
+if ! command -v apt-get >/dev/null; then
   echo "setup: missing ${need[*]}; install them with your package manager (the firmware tests need them)" >&2
   exit 1
 fi
+as_root=()
+[ "$(id -u)" = 0 ] || as_root=(sudo)
+echo "setup: installing ${need[*]}"
+"${as_root[@]}" apt-get update -qq
+"${as_root[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${need[@]}" >/dev/null
