@@ -24,34 +24,22 @@ from typing import Callable, Optional
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
 DEFAULT_TRIAL = "06_undisturbed_fast_rotation_A"
 
 
-def data_dir() -> Path:
-    return Path(os.environ.get("IMUFUSE_DATA", REPO.parent / "shared" / "data"))
-
-
 def read_trial(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """gyr (rad/s), acc (m/s^2), mag (uT), rate (Hz) of a BROAD trial, C-contiguous float64."""
-    folder = data_dir() / "broad"
-    hdf5, mat = folder / f"{name}.hdf5", folder / f"{name}.mat"
-    if hdf5.exists():
-        import h5py
+    """gyr (rad/s), acc (m/s^2), mag (uT), rate (Hz) of a BROAD trial ($IMUFUSE_DATA/broad), C-contiguous
+    float64, read by imufuse's own reader."""
+    from imufuse import datasets, io
 
-        with h5py.File(hdf5, "r") as f:
-            fields = [f[k][:] for k in ("imu_gyr", "imu_acc", "imu_mag")]
-            rate = float(f.attrs["sampling_rate"])
-    elif mat.exists():
-        import scipy.io
-
-        m = scipy.io.loadmat(mat)
-        fields = [m[k] for k in ("imu_gyr", "imu_acc", "imu_mag")]
-        rate = float(np.asarray(m["sampling_rate"]).ravel()[0])
-    else:
-        sys.exit(f"BROAD trial {name!r} not found in {folder} (set IMUFUSE_DATA)")
-    gyr, acc, mag = (np.ascontiguousarray(x, dtype=np.float64) for x in fields)
-    return gyr, acc, mag, rate
+    folder = datasets.broad_dir()
+    path = next((folder / f"{name}{suffix}" for suffix in (".hdf5", ".mat") if (folder / f"{name}{suffix}").exists()),
+                None)
+    if path is None:
+        sys.exit(f"BROAD trial {name!r} not found in {folder} (set {datasets.DATA_VARIABLE})")
+    recording = io.load(path)
+    gyr, acc, mag = (np.ascontiguousarray(x, dtype=np.float64) for x in (recording.gyr, recording.acc, recording.mag))
+    return gyr, acc, mag, recording.rate
 
 
 def best_time(run: Callable[[], object], repeats: int) -> float:
