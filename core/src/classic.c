@@ -43,7 +43,6 @@ void imufuse_classic_reset(imufuse_classic *f) {
     f->initialised = 0;
     f->angles.roll = f->angles.pitch = f->angles.yaw = IMUFUSE_R(0.0);
     imufuse_attitude_init(&f->output);
-    f->output.flags = IMUFUSE_FLAG_INITIALISING;
 }
 
 int imufuse_classic_set_quaternion(imufuse_classic *f, imufuse_quat q) {

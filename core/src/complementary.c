@@ -134,7 +134,6 @@ void imufuse_complementary_reset(imufuse_complementary *f) {
     f->magnetic_vertical_candidate = IMUFUSE_R(0.0);
     f->magnetic_candidate_duration = IMUFUSE_R(0.0);
     imufuse_attitude_init(&f->output);
-    f->output.flags = IMUFUSE_FLAG_INITIALISING;
 }
 
 int imufuse_complementary_set_quaternion(imufuse_complementary *f, imufuse_quat q) {

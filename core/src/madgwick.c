@@ -59,7 +59,6 @@ int imufuse_madgwick_init(imufuse_madgwick *f, const imufuse_madgwick_settings *
 void imufuse_madgwick_reset(imufuse_madgwick *f) {
     f->initialised = 0;
     imufuse_attitude_init(&f->output);
-    f->output.flags = IMUFUSE_FLAG_INITIALISING;
 }
 
 int imufuse_madgwick_set_quaternion(imufuse_madgwick *f, imufuse_quat q) {

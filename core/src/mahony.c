@@ -53,7 +53,6 @@ int imufuse_mahony_init(imufuse_mahony *f, const imufuse_mahony_settings *s) {
 void imufuse_mahony_reset(imufuse_mahony *f) {
     f->initialised = 0;
     imufuse_attitude_init(&f->output);
-    f->output.flags = IMUFUSE_FLAG_INITIALISING;
 }
 
 int imufuse_mahony_set_quaternion(imufuse_mahony *f, imufuse_quat q) {
