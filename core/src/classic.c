@@ -46,12 +46,10 @@ void imufuse_classic_reset(imufuse_classic *f) {
 }
 
 int imufuse_classic_set_quaternion(imufuse_classic *f, imufuse_quat q) {
-    if (!imufuse_unit_quaternion_from(q, &f->output.quaternion)) {
+    if (imufuse_start_at_quaternion(&f->output, &f->initialised, q) != 0) {
         return -1;
     }
     f->angles = imufuse_quat_to_euler(f->output.quaternion);
-    f->initialised = 1;
-    f->output.flags &= ~(uint32_t)IMUFUSE_FLAG_INITIALISING;
     return 0;
 }
 

@@ -137,13 +137,11 @@ void imufuse_complementary_reset(imufuse_complementary *f) {
 }
 
 int imufuse_complementary_set_quaternion(imufuse_complementary *f, imufuse_quat q) {
-    if (!imufuse_unit_quaternion_from(q, &f->output.quaternion)) {
+    if (imufuse_start_at_quaternion(&f->output, &f->initialised, q) != 0) {
         return -1;
     }
-    f->initialised = 1;
     f->started_max_dt = f->settings.max_dt;
     f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
-    f->output.flags &= ~(uint32_t)IMUFUSE_FLAG_INITIALISING;
     return 0;
 }
 

@@ -436,14 +436,22 @@ static inline int imufuse_start_from_sample(imufuse_attitude *output, imufuse_ve
     return ok;
 }
 
-/* A settable quaternion: normalised, refused (0) when zero or not finite. */
-static inline int imufuse_unit_quaternion_from(imufuse_quat q, imufuse_quat *unit) {
+/*
+ * What every set_quaternion does: q, normalised, becomes the output and the
+ * filter counts as started (INITIALISING cleared). Returns 0, or -1 with
+ * nothing changed when q is zero or not finite.
+ */
+static inline int imufuse_start_at_quaternion(imufuse_attitude *output, int *initialised,
+                                              imufuse_quat q) {
     int ok = 0;
     imufuse_quat normalised = imufuse_quat_normalized(q, &ok);
-    if (ok) {
-        *unit = normalised;
+    if (!ok) {
+        return -1;
     }
-    return ok;
+    output->quaternion = normalised;
+    output->flags &= ~(uint32_t)IMUFUSE_FLAG_INITIALISING;
+    *initialised = 1;
+    return 0;
 }
 
 #endif /* IMUFUSE_FILTER_INTERNAL_H */

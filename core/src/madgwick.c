@@ -62,12 +62,7 @@ void imufuse_madgwick_reset(imufuse_madgwick *f) {
 }
 
 int imufuse_madgwick_set_quaternion(imufuse_madgwick *f, imufuse_quat q) {
-    if (!imufuse_unit_quaternion_from(q, &f->output.quaternion)) {
-        return -1;
-    }
-    f->initialised = 1;
-    f->output.flags &= ~(uint32_t)IMUFUSE_FLAG_INITIALISING;
-    return 0;
+    return imufuse_start_at_quaternion(&f->output, &f->initialised, q);
 }
 
 /*

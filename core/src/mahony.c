@@ -56,12 +56,7 @@ void imufuse_mahony_reset(imufuse_mahony *f) {
 }
 
 int imufuse_mahony_set_quaternion(imufuse_mahony *f, imufuse_quat q) {
-    if (!imufuse_unit_quaternion_from(q, &f->output.quaternion)) {
-        return -1;
-    }
-    f->initialised = 1;
-    f->output.flags &= ~(uint32_t)IMUFUSE_FLAG_INITIALISING;
-    return 0;
+    return imufuse_start_at_quaternion(&f->output, &f->initialised, q);
 }
 
 int imufuse_mahony_set_gyro_bias(imufuse_mahony *f, imufuse_vec3 bias) {
