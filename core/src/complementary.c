@@ -146,11 +146,7 @@ int imufuse_complementary_set_quaternion(imufuse_complementary *f, imufuse_quat 
 }
 
 int imufuse_complementary_set_gyro_bias(imufuse_complementary *f, imufuse_vec3 bias) {
-    if (!imufuse_vec3_all_finite(bias)) {
-        return -1;
-    }
-    f->output.gyro_bias = bias;
-    return 0;
+    return imufuse_set_output_gyro_bias(&f->output, bias);
 }
 
 /* ---- magnetic reference (cold path: on changes only) ---- */

@@ -454,4 +454,14 @@ static inline int imufuse_start_at_quaternion(imufuse_attitude *output, int *ini
     return 0;
 }
 
+/* What every set_gyro_bias does: bias becomes the output's estimate.
+   Returns 0, or -1 with nothing changed when a component is not finite. */
+static inline int imufuse_set_output_gyro_bias(imufuse_attitude *output, imufuse_vec3 bias) {
+    if (!imufuse_vec3_all_finite(bias)) {
+        return -1;
+    }
+    output->gyro_bias = bias;
+    return 0;
+}
+
 #endif /* IMUFUSE_FILTER_INTERNAL_H */

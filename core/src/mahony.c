@@ -60,11 +60,7 @@ int imufuse_mahony_set_quaternion(imufuse_mahony *f, imufuse_quat q) {
 }
 
 int imufuse_mahony_set_gyro_bias(imufuse_mahony *f, imufuse_vec3 bias) {
-    if (!imufuse_vec3_all_finite(bias)) {
-        return -1;
-    }
-    f->output.gyro_bias = bias;
-    return 0;
+    return imufuse_set_output_gyro_bias(&f->output, bias);
 }
 
 /*
