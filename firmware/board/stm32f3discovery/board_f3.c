@@ -198,31 +198,21 @@ static int accelerometer_magnetometer_available(void)
     return accelerometer_magnetometer_ready;
 }
 
-/* Mean of the gyro samples the FIFO collected since the last tick: the
-   average rate over the tick, which is what integrating over dt needs (and
-   a boxcar anti-alias filter matched to the tick; drivers/l3gd20.h). */
+/* The mean of the gyro samples the FIFO collected since the last tick
+   (l3gd20_read with the FIFO on, the drivers' default): the average rate
+   over the tick, which is what integrating over dt needs (and a boxcar
+   anti-alias filter matched to the tick; drivers/l3gd20.h). NO_DATA when
+   nothing arrived; `mean` is written only on success. */
 static imufuse_sensor_status read_gyro_mean(float mean[3])
 {
-    l3gd20_sample samples[32];
-    st_mems_fifo_report report;
-    float sum[3] = {0.0f, 0.0f, 0.0f};
-    size_t i;
-    const imufuse_sensor_status status = l3gd20_read_fifo(&gyro, samples, 32, &report);
-    if (status != IMUFUSE_SENSOR_OK) {
-        return status;
+    l3gd20_sample sample;
+    const imufuse_sensor_status status = l3gd20_read(&gyro, &sample, NULL);
+    if (status == IMUFUSE_SENSOR_OK) {
+        mean[0] = sample.angular_rate.x;
+        mean[1] = sample.angular_rate.y;
+        mean[2] = sample.angular_rate.z;
     }
-    if (report.samples_read == 0u) {
-        return IMUFUSE_SENSOR_NO_DATA;
-    }
-    for (i = 0; i < report.samples_read; i++) {
-        sum[0] += samples[i].angular_rate.x;
-        sum[1] += samples[i].angular_rate.y;
-        sum[2] += samples[i].angular_rate.z;
-    }
-    for (i = 0; i < 3u; i++) {
-        mean[i] = sum[i] / (float)report.samples_read;
-    }
-    return IMUFUSE_SENSOR_OK;
+    return status;
 }
 
 /* NO_DATA (no new conversion since the last read: the sensor runs slower
