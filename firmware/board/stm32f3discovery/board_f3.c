@@ -222,18 +222,20 @@ static uint32_t read_gyro(board_sample *sample)
 {
     imufuse_real celsius;
     imufuse_sensor_status status;
+    int failed;
     if (!gyro_available()) {
         set_not_a_number(sample->gyro);
         sample->temperature = NAN;
         return BOARD_SENSOR_GYRO_FAILED | BOARD_SENSOR_TEMPERATURE_MISSING;
     }
     status = read_gyro_mean(previous.gyro);
-    if (status != IMUFUSE_SENSOR_OK && status != IMUFUSE_SENSOR_NO_DATA) {
+    failed = status != IMUFUSE_SENSOR_OK && status != IMUFUSE_SENSOR_NO_DATA;
+    if (failed) {
         set_not_a_number(previous.gyro);
     }
     memcpy(sample->gyro, previous.gyro, sizeof sample->gyro);
     sample->temperature = l3gd20_read_temperature(&gyro, &celsius, NULL) == IMUFUSE_SENSOR_OK ? celsius : NAN;
-    if (status != IMUFUSE_SENSOR_OK && status != IMUFUSE_SENSOR_NO_DATA) {
+    if (failed) {
         gyro_ready = 0; /* configured again after the retry delay */
         return BOARD_SENSOR_GYRO_FAILED | BOARD_SENSOR_TEMPERATURE_MISSING;
     }
@@ -269,11 +271,8 @@ static uint32_t read_accelerometer_magnetometer(board_sample *sample)
         previous.magnetometer[0] = field.field.x;
         previous.magnetometer[1] = field.field.y;
         previous.magnetometer[2] = field.field.z;
-    } else if (status == IMUFUSE_SENSOR_OK) {
-        /* An axis overflowed: this reading is not the field. */
-        set_not_a_number(previous.magnetometer);
-        bits |= BOARD_SENSOR_MAGNETOMETER_FAILED;
     } else if (status != IMUFUSE_SENSOR_NO_DATA) {
+        /* A failed read, or an axis overflowed: this reading is not the field. */
         set_not_a_number(previous.magnetometer);
         bits |= BOARD_SENSOR_MAGNETOMETER_FAILED;
     }
