@@ -136,12 +136,19 @@ void imufuse_complementary_reset(imufuse_complementary *f) {
     imufuse_attitude_init(&f->output);
 }
 
+/* Once started (by the first usable sample or set_quaternion): the one
+   compare of the usual sample admits dt <= max_dt from now on, and the
+   inclination low-pass starts from no error. */
+static void begin_running(imufuse_complementary *f) {
+    f->started_max_dt = f->settings.max_dt;
+    f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
+}
+
 int imufuse_complementary_set_quaternion(imufuse_complementary *f, imufuse_quat q) {
     if (imufuse_start_at_quaternion(&f->output, &f->initialised, q) != 0) {
         return -1;
     }
-    f->started_max_dt = f->settings.max_dt;
-    f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
+    begin_running(f);
     return 0;
 }
 
@@ -346,9 +353,7 @@ static IMUFUSE_COLD uint32_t start(imufuse_complementary *f, imufuse_vec3 gyr, i
                                    const imufuse_vec3 *mag, imufuse_real dt) {
     f->initialised = imufuse_start_from_sample(&f->output, gyr, acc, mag, dt, f->settings.max_dt);
     if (f->initialised) {
-        f->started_max_dt = f->settings.max_dt;
-        f->rest_duration = IMUFUSE_R(0.0);
-        f->inclination_error_lowpass.x = f->inclination_error_lowpass.y = IMUFUSE_R(0.0);
+        begin_running(f); /* rest_duration is still reset's 0 */
     }
     return f->output.flags;
 }
