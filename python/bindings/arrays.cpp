@@ -368,20 +368,13 @@ nb::object as_float64_array(nb::handle object, const char *name) {
 
 nb::object quaternion_to_array(imufuse_quat q) {
     NewArray out = new_float64_array(4, 0);
-    double *d = static_cast<double *>(out.data);
-    d[0] = static_cast<double>(q.w);
-    d[1] = static_cast<double>(q.x);
-    d[2] = static_cast<double>(q.y);
-    d[3] = static_cast<double>(q.z);
+    store_quaternion(static_cast<double *>(out.data), q);
     return out.array;
 }
 
 nb::object vec3_to_array(imufuse_vec3 v) {
     NewArray out = new_float64_array(3, 0);
-    double *d = static_cast<double *>(out.data);
-    d[0] = static_cast<double>(v.x);
-    d[1] = static_cast<double>(v.y);
-    d[2] = static_cast<double>(v.z);
+    store_vec3(static_cast<double *>(out.data), v);
     return out.array;
 }
 

@@ -120,6 +120,16 @@ NewArray new_int32_array(Py_ssize_t rows);
 // numpy.asarray(object, dtype=float64), or a TypeError naming it.
 nb::object as_float64_array(nb::handle object, const char *name);
 
+// A quaternion as [w, x, y, z] / a vector as [x, y, z] in float64: every result is
+// written through these.
+inline void store_quaternion(double *d, imufuse_quat q) {
+    d[0] = static_cast<double>(q.w), d[1] = static_cast<double>(q.x);
+    d[2] = static_cast<double>(q.y), d[3] = static_cast<double>(q.z);
+}
+inline void store_vec3(double *d, imufuse_vec3 v) {
+    d[0] = static_cast<double>(v.x), d[1] = static_cast<double>(v.y), d[2] = static_cast<double>(v.z);
+}
+
 // Small outputs: a (4,) or (3,) float64 array.
 nb::object quaternion_to_array(imufuse_quat q);
 nb::object vec3_to_array(imufuse_vec3 v);

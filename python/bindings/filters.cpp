@@ -415,11 +415,7 @@ private:
             uint32_t f = Kind::update(&filter_, gyr(i), acc(i), have_mag ? &m : nullptr, dt(i));
             if (flags)
                 flags[i] = f;
-            const imufuse_quat &state = filter_.output.quaternion;
-            q[4 * i + 0] = static_cast<double>(state.w);
-            q[4 * i + 1] = static_cast<double>(state.x);
-            q[4 * i + 2] = static_cast<double>(state.y);
-            q[4 * i + 3] = static_cast<double>(state.z);
+            store_quaternion(q + 4 * i, filter_.output.quaternion);
         }
     }
 

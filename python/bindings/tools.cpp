@@ -433,9 +433,9 @@ public:
             imufuse_dead_reckoning_update(&d_, q.quat(i), a.vec3(i), static_cast<imufuse_real>(steps.at(i)));
             if (mask && mask->at(i, 0) != 0.0)
                 imufuse_dead_reckoning_zero_velocity(&d_);
-            store(p + 3 * i, d_.position);
+            store_vec3(p + 3 * i, d_.position);
             if (v)
-                store(v + 3 * i, d_.velocity);
+                store_vec3(v + 3 * i, d_.velocity);
         }
         if (return_velocity)
             return nb::make_tuple(position.array, velocity.array);
@@ -457,9 +457,6 @@ public:
     }
 
 private:
-    static void store(double *d, imufuse_vec3 v) {
-        d[0] = static_cast<double>(v.x), d[1] = static_cast<double>(v.y), d[2] = static_cast<double>(v.z);
-    }
     imufuse_dead_reckoning d_{};
     double rate_ = 0.0;
 };

@@ -47,15 +47,8 @@ public:
             return &scalar_;
         return static_cast<double *>(out_.data) + i * (width_ == 0 ? 1 : width_);
     }
-    void put(Py_ssize_t i, imufuse_quat q) {
-        double *d = row(i);
-        d[0] = static_cast<double>(q.w), d[1] = static_cast<double>(q.x);
-        d[2] = static_cast<double>(q.y), d[3] = static_cast<double>(q.z);
-    }
-    void put(Py_ssize_t i, imufuse_vec3 v) {
-        double *d = row(i);
-        d[0] = static_cast<double>(v.x), d[1] = static_cast<double>(v.y), d[2] = static_cast<double>(v.z);
-    }
+    void put(Py_ssize_t i, imufuse_quat q) { store_quaternion(row(i), q); }
+    void put(Py_ssize_t i, imufuse_vec3 v) { store_vec3(row(i), v); }
     nb::object take() {
         if (rows_.single && width_ == 0)
             return nb::float_(scalar_);
