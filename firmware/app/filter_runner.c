@@ -57,59 +57,41 @@ float filter_default_gain(filter_kind kind)
     }
 }
 
-/* Each init_* builds the settings from the defaults and the gain, and only
-   touches `runner` when the core accepts them. */
+/* Each init_* builds the settings from the defaults and the gain. The core's
+   init leaves the filter untouched when it refuses the settings, so the
+   union member is initialised in place: a refused gain keeps the running
+   filter as it was. */
 static int init_classic(filter_runner *runner, float gain)
 {
     imufuse_classic_settings s;
-    imufuse_classic candidate;
     imufuse_classic_default_settings(&s);
     s.weight = gain;
-    if (imufuse_classic_init(&candidate, &s) != 0) {
-        return -1;
-    }
-    runner->filter.classic = candidate;
-    return 0;
+    return imufuse_classic_init(&runner->filter.classic, &s);
 }
 
 static int init_complementary(filter_runner *runner, float gain)
 {
     imufuse_complementary_settings s;
-    imufuse_complementary candidate;
     imufuse_complementary_default_settings(&s);
     s.tau_accelerometer = gain;
     s.tau_magnetometer = gain * COMPLEMENTARY_HEADING_RATIO;
-    if (imufuse_complementary_init(&candidate, &s) != 0) {
-        return -1;
-    }
-    runner->filter.complementary = candidate;
-    return 0;
+    return imufuse_complementary_init(&runner->filter.complementary, &s);
 }
 
 static int init_mahony(filter_runner *runner, float gain)
 {
     imufuse_mahony_settings s;
-    imufuse_mahony candidate;
     imufuse_mahony_default_settings(&s);
     s.kp = gain;
-    if (imufuse_mahony_init(&candidate, &s) != 0) {
-        return -1;
-    }
-    runner->filter.mahony = candidate;
-    return 0;
+    return imufuse_mahony_init(&runner->filter.mahony, &s);
 }
 
 static int init_madgwick(filter_runner *runner, float gain)
 {
     imufuse_madgwick_settings s;
-    imufuse_madgwick candidate;
     imufuse_madgwick_default_settings(&s);
     s.beta = gain;
-    if (imufuse_madgwick_init(&candidate, &s) != 0) {
-        return -1;
-    }
-    runner->filter.madgwick = candidate;
-    return 0;
+    return imufuse_madgwick_init(&runner->filter.madgwick, &s);
 }
 
 int filter_runner_init(filter_runner *runner, filter_kind kind, float gain)
