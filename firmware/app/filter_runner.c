@@ -6,23 +6,23 @@
 #include <stddef.h>
 #include <string.h>
 
-static const char *const filter_names[FILTER_KIND_COUNT] = {"classic", "complementary", "madgwick",
-                                                            "mahony"};
+#include "protocol/protocol.h"
 
 /* The heading time constant of the complementary filter, as a multiple of
    the inclination one: the core's defaults are 9 s and 3 s. */
 #define COMPLEMENTARY_HEADING_RATIO 3.0f
 
+/* The protocol's names: filter_kind is numbered as protocol_filter. */
 const char *filter_kind_name(filter_kind kind)
 {
-    return (unsigned)kind < FILTER_KIND_COUNT ? filter_names[kind] : NULL;
+    return (unsigned)kind < FILTER_KIND_COUNT ? protocol_filter_name((uint8_t)kind) : NULL;
 }
 
 int filter_kind_from_name(const char *name)
 {
     int kind;
     for (kind = 0; kind < FILTER_KIND_COUNT; kind++) {
-        if (strcmp(name, filter_names[kind]) == 0) {
+        if (strcmp(name, filter_kind_name((filter_kind)kind)) == 0) {
             return kind;
         }
     }
