@@ -4,6 +4,8 @@
  */
 #include "imufuse/dead_reckoning.h"
 
+#include "settings_internal.h"
+
 void imufuse_dead_reckoning_default_settings(imufuse_dead_reckoning_settings *s) {
     s->gravity_norm = IMUFUSE_STANDARD_GRAVITY;
     s->max_dt = IMUFUSE_R(1.0);
@@ -11,8 +13,7 @@ void imufuse_dead_reckoning_default_settings(imufuse_dead_reckoning_settings *s)
 
 int imufuse_dead_reckoning_init(imufuse_dead_reckoning *d, const imufuse_dead_reckoning_settings *s) {
     if (!d || !s) return -1;
-    if (!(s->gravity_norm >= 0 && s->gravity_norm <= IMUFUSE_REAL_MAX)) return -1;
-    if (!(s->max_dt > 0 && s->max_dt <= IMUFUSE_REAL_MAX)) return -1;
+    if (!imufuse_setting_nonnegative(s->gravity_norm) || !imufuse_setting_positive(s->max_dt)) return -1;
     d->settings = *s;
     imufuse_dead_reckoning_reset(d);
     return 0;

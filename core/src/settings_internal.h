@@ -1,6 +1,6 @@
 /*
  * settings_internal.h - the range checks every init applies to its settings
- * (filters, smoothing, calibration): private to core/src.
+ * (filters, smoothing, calibration, dead reckoning): private to core/src.
  */
 #ifndef IMUFUSE_SETTINGS_INTERNAL_H
 #define IMUFUSE_SETTINGS_INTERNAL_H
