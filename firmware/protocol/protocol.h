@@ -83,6 +83,7 @@ typedef enum {
     PROTOCOL_FORMAT_TEXT = 0,
     PROTOCOL_FORMAT_BINARY = 1
 } protocol_format;
+#define PROTOCOL_FORMAT_COUNT 2u
 
 /* Commands (command.id; binary command payload byte 0). 0 is "no command"
    (a blank or comment line). */

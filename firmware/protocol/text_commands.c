@@ -157,10 +157,11 @@ static int word_is(word w, const char *keyword) {
     return keyword[i] == '\0';
 }
 
-/* Index of the word among the names, or -1. */
-static int find_name(word w, const char *const *names, size_t count) {
+/* The value 0..count-1 whose name (text_format.c's protocol_*_name) the
+   word is, or -1. */
+static int find_name(word w, const char *(*name_of)(uint8_t), size_t count) {
     for (size_t i = 0; i < count; i++) {
-        if (word_is(w, names[i])) {
+        if (word_is(w, name_of((uint8_t)i))) {
             return (int)i;
         }
     }
@@ -313,13 +314,6 @@ static int seconds_to_milliseconds(const decimal *d, uint32_t *milliseconds) {
 
 /* ---- commands ---- */
 
-static const char *const keywords[PROTOCOL_COMMAND_COUNT] = {
-    "", "filter", "gain", "rate", "format", "start", "stop", "calibrate", "save", "status",
-    "reset", "help"};
-static const char *const filter_keywords[PROTOCOL_FILTER_COUNT] = {"classic", "complementary",
-                                                                   "madgwick", "mahony"};
-static const char *const format_keywords[] = {"text", "binary"}; /* indexed by protocol_format */
-
 /* The argument of command->id from words[1..count), or BAD_ARGUMENT. */
 static protocol_result parse_argument(protocol_command *command, const word *words, size_t count) {
     size_t arguments = count - 1u;
@@ -341,15 +335,14 @@ static protocol_result parse_argument(protocol_command *command, const word *wor
     int index;
     switch (command->id) {
     case PROTOCOL_COMMAND_FILTER:
-        index = find_name(argument, filter_keywords, PROTOCOL_FILTER_COUNT);
+        index = find_name(argument, protocol_filter_name, PROTOCOL_FILTER_COUNT);
         if (index < 0) {
             return PROTOCOL_RESULT_BAD_ARGUMENT;
         }
         command->filter = (uint8_t)index;
         return PROTOCOL_RESULT_OK;
     case PROTOCOL_COMMAND_FORMAT:
-        index = find_name(argument, format_keywords,
-                          sizeof format_keywords / sizeof format_keywords[0]);
+        index = find_name(argument, protocol_format_name, PROTOCOL_FORMAT_COUNT);
         if (index < 0) {
             return PROTOCOL_RESULT_BAD_ARGUMENT;
         }
@@ -386,9 +379,9 @@ protocol_result protocol_parse_text_command(const char *line, size_t length,
     if (count == 0u || words[0].start[0] == '#') {
         return PROTOCOL_RESULT_OK; /* blank or comment: no command */
     }
-    int index = find_name(words[0], keywords, PROTOCOL_COMMAND_COUNT);
+    int index = find_name(words[0], protocol_command_name, PROTOCOL_COMMAND_COUNT);
     if (index <= 0) {
-        return PROTOCOL_RESULT_UNKNOWN_COMMAND;
+        return PROTOCOL_RESULT_UNKNOWN_COMMAND; /* "none" (id 0) is no command to type */
     }
     command->id = (uint8_t)index;
     protocol_result result = parse_argument(command, words, count);

@@ -134,7 +134,7 @@ size_t protocol_format_text_line(char *out, size_t capacity, const protocol_text
 
 static const char *const filter_names[PROTOCOL_FILTER_COUNT] = {"classic", "complementary",
                                                                 "madgwick", "mahony"};
-static const char *const format_names[2] = {"text", "binary"};
+static const char *const format_names[PROTOCOL_FORMAT_COUNT] = {"text", "binary"};
 static const char *const command_names[PROTOCOL_COMMAND_COUNT] = {
     "none", "filter", "gain", "rate", "format", "start",
     "stop", "calibrate", "save", "status", "reset", "help"};
@@ -146,7 +146,7 @@ const char *protocol_filter_name(uint8_t filter) {
 }
 
 const char *protocol_format_name(uint8_t format) {
-    return format < 2u ? format_names[format] : "?";
+    return format < PROTOCOL_FORMAT_COUNT ? format_names[format] : "?";
 }
 
 const char *protocol_command_name(uint8_t command) {
