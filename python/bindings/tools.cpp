@@ -7,16 +7,10 @@
 #include <vector>
 
 extern "C" {
-#include "imufuse/tilt.h"
-}
-extern "C" {
-#include "imufuse/smoothing.h"
-}
-extern "C" {
 #include "imufuse/calibration.h"
-}
-extern "C" {
 #include "imufuse/dead_reckoning.h"
+#include "imufuse/smoothing.h"
+#include "imufuse/tilt.h"
 }
 
 namespace IMUFUSE_BINDING_NAMESPACE {
@@ -159,25 +153,14 @@ Py_ssize_t checked_width(int width) {
 // Runs a smoother over the samples: a float / (3,) for one, (N,) / (N, 3) for many.
 template <class Scalar, class Vector>
 nb::object smooth(const Samples &x, Py_ssize_t width, Scalar scalar, Vector vector) {
-    if (width == 1) {
-        if (x.single())
-            return nb::float_(static_cast<double>(scalar(x.number(0))));
-        NewArray out = new_float64_array(x.rows(), 0);
-        double *d = static_cast<double *>(out.data);
-        for (Py_ssize_t i = 0; i < x.rows(); ++i)
-            d[i] = static_cast<double>(scalar(x.number(i)));
-        return out.array;
-    }
-    if (x.single())
-        return vec3_to_array(vector(x.vector(0)));
-    NewArray out = new_float64_array(x.rows(), 3);
-    double *d = static_cast<double *>(out.data);
+    Result out(Rows{x.rows(), x.single()}, width == 1 ? 0 : 3);
     for (Py_ssize_t i = 0; i < x.rows(); ++i) {
-        imufuse_vec3 v = vector(x.vector(i));
-        d[3 * i] = static_cast<double>(v.x), d[3 * i + 1] = static_cast<double>(v.y);
-        d[3 * i + 2] = static_cast<double>(v.z);
+        if (width == 1)
+            *out.row(i) = static_cast<double>(scalar(x.number(i)));
+        else
+            out.put(i, vector(x.vector(i)));
     }
-    return out.array;
+    return out.take();
 }
 
 class MovingAverage {
