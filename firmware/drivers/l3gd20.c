@@ -144,8 +144,7 @@ imufuse_sensor_status l3gd20_init(l3gd20 *device, const imufuse_bus *bus,
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
     device->initialised = 0;
-    if (bus == NULL || bus->read == NULL || bus->write == NULL || settings == NULL ||
-        !settings_are_valid(settings)) {
+    if (!st_mems_bus_is_usable(bus) || settings == NULL || !settings_are_valid(settings)) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
     device->settings = *settings;

@@ -185,17 +185,13 @@ static st_mems_port magnetometer_port(const imufuse_bus *bus) {
     return port;
 }
 
-static int bus_is_usable(const imufuse_bus *bus) {
-    return bus != NULL && bus->read != NULL && bus->write != NULL;
-}
-
 imufuse_sensor_status lsm303dlhc_check_identity(const imufuse_bus *bus) {
     static const uint8_t expected[3] = {'H', '4', '3'};
     uint8_t identification[3];
     uint8_t control1;
     st_mems_port magnetometer, accelerometer;
     imufuse_sensor_status status;
-    if (!bus_is_usable(bus)) {
+    if (!st_mems_bus_is_usable(bus)) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
     magnetometer = magnetometer_port(bus);
@@ -277,7 +273,7 @@ imufuse_sensor_status lsm303dlhc_init(lsm303dlhc *device, const imufuse_bus *bus
     }
     device->initialised = 0;
     device->magnetometer_delivered = 0;
-    if (!bus_is_usable(bus) || settings == NULL || !settings_are_valid(settings)) {
+    if (!st_mems_bus_is_usable(bus) || settings == NULL || !settings_are_valid(settings)) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
     device->settings = *settings;

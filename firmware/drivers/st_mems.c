@@ -14,8 +14,12 @@ imufuse_sensor_status st_mems_status_from_bus(imufuse_bus_status status) {
     return IMUFUSE_SENSOR_BUS_ERROR;
 }
 
+int st_mems_bus_is_usable(const imufuse_bus *bus) {
+    return bus != NULL && bus->read != NULL && bus->write != NULL;
+}
+
 static int port_is_usable(const st_mems_port *port) {
-    return port != NULL && port->bus.read != NULL && port->bus.write != NULL;
+    return port != NULL && st_mems_bus_is_usable(&port->bus);
 }
 
 imufuse_sensor_status st_mems_read(const st_mems_port *port, uint8_t first_register,

@@ -75,6 +75,9 @@ typedef struct {
     int watermark;       /* the level had reached the watermark */
 } st_mems_fifo_report;
 
+/* A bus the drivers can talk through: not NULL, with read and write functions. */
+int st_mems_bus_is_usable(const imufuse_bus *bus);
+
 /* The status of a bus call as a driver status (unknown values: bus error). */
 imufuse_sensor_status st_mems_status_from_bus(imufuse_bus_status status);
 
