@@ -172,12 +172,6 @@ static inline imufuse_quat correction_gradient(imufuse_quat q, imufuse_vec3 acc,
     }
 }
 
-static uint32_t start(imufuse_madgwick *f, imufuse_vec3 gyr, imufuse_vec3 acc,
-                      const imufuse_vec3 *mag, imufuse_real dt) {
-    f->initialised = imufuse_start_from_sample(&f->output, gyr, acc, mag, dt, f->settings.max_dt);
-    return f->output.flags;
-}
-
 /*
  * The hot path failed its finiteness check although dt was usable: either
  * the gyro is not finite (or so large that q overflows), or the correction
@@ -254,37 +248,33 @@ static IMUFUSE_ALWAYS_INLINE uint32_t step(imufuse_madgwick *f, imufuse_vec3 gyr
     return flags;
 }
 
-/* dt <= 0, not finite or a time gap (dt > max_dt). */
-static uint32_t unusual_dt(imufuse_madgwick *f, imufuse_vec3 gyr, imufuse_vec3 acc,
-                                        const imufuse_vec3 *mag, imufuse_real dt) {
-    if (!imufuse_sample_usable(gyr, dt, f->settings.max_dt)) {
-        return imufuse_reject_sample(&f->output, 1);
-    }
-    /* a gap: no gyro integration, one correction step of max_dt */
-    return step(f, gyr, acc, mag, IMUFUSE_R(0.0), f->settings.max_dt, IMUFUSE_FLAG_TIME_GAP);
-}
-
 /*
  * The rare paths, out of line. The update hands its vectors on as scalars:
  * passing them on whole to a function that is not inlined makes GCC give
  * them stack homes and store them in the hot path too.
  */
-static IMUFUSE_COLD uint32_t start_from_scalars(imufuse_madgwick *f, imufuse_real gyr_x,
-                                                imufuse_real gyr_y, imufuse_real gyr_z,
-                                                imufuse_real acc_x, imufuse_real acc_y,
-                                                imufuse_real acc_z, const imufuse_vec3 *mag,
-                                                imufuse_real dt) {
-    return start(f, imufuse_vec3_of(gyr_x, gyr_y, gyr_z), imufuse_vec3_of(acc_x, acc_y, acc_z),
-                 mag, dt);
+static IMUFUSE_COLD uint32_t start(imufuse_madgwick *f, imufuse_real gyr_x, imufuse_real gyr_y,
+                                   imufuse_real gyr_z, imufuse_real acc_x, imufuse_real acc_y,
+                                   imufuse_real acc_z, const imufuse_vec3 *mag, imufuse_real dt) {
+    f->initialised = imufuse_start_from_sample(&f->output, imufuse_vec3_of(gyr_x, gyr_y, gyr_z),
+                                               imufuse_vec3_of(acc_x, acc_y, acc_z), mag, dt,
+                                               f->settings.max_dt);
+    return f->output.flags;
 }
 
-static IMUFUSE_COLD uint32_t unusual_dt_from_scalars(imufuse_madgwick *f, imufuse_real gyr_x,
-                                                     imufuse_real gyr_y, imufuse_real gyr_z,
-                                                     imufuse_real acc_x, imufuse_real acc_y,
-                                                     imufuse_real acc_z,
-                                                     const imufuse_vec3 *mag, imufuse_real dt) {
-    return unusual_dt(f, imufuse_vec3_of(gyr_x, gyr_y, gyr_z),
-                      imufuse_vec3_of(acc_x, acc_y, acc_z), mag, dt);
+/* dt <= 0, not finite or a time gap (dt > max_dt). */
+static IMUFUSE_COLD uint32_t unusual_dt(imufuse_madgwick *f, imufuse_real gyr_x,
+                                        imufuse_real gyr_y, imufuse_real gyr_z,
+                                        imufuse_real acc_x, imufuse_real acc_y,
+                                        imufuse_real acc_z, const imufuse_vec3 *mag,
+                                        imufuse_real dt) {
+    imufuse_vec3 gyr = imufuse_vec3_of(gyr_x, gyr_y, gyr_z);
+    if (!imufuse_sample_usable(gyr, dt, f->settings.max_dt)) {
+        return imufuse_reject_sample(&f->output, 1);
+    }
+    /* a gap: no gyro integration, one correction step of max_dt */
+    return step(f, gyr, imufuse_vec3_of(acc_x, acc_y, acc_z), mag, IMUFUSE_R(0.0),
+                f->settings.max_dt, IMUFUSE_FLAG_TIME_GAP);
 }
 
 static IMUFUSE_ALWAYS_INLINE uint32_t update(imufuse_madgwick *f, imufuse_real gyr_x,
@@ -293,10 +283,10 @@ static IMUFUSE_ALWAYS_INLINE uint32_t update(imufuse_madgwick *f, imufuse_real g
                                              imufuse_real acc_z, const imufuse_vec3 *mag,
                                              imufuse_real dt) {
     if (!f->initialised) {
-        return start_from_scalars(f, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z, mag, dt);
+        return start(f, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z, mag, dt);
     }
     if (!imufuse_dt_within(dt, f->settings.max_dt)) {
-        return unusual_dt_from_scalars(f, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z, mag, dt);
+        return unusual_dt(f, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z, mag, dt);
     }
     return step(f, imufuse_vec3_of(gyr_x, gyr_y, gyr_z), imufuse_vec3_of(acc_x, acc_y, acc_z),
                 mag, IMUFUSE_R(0.5) * dt, dt, 0u);
