@@ -40,33 +40,46 @@ static void integrate_position(const imufuse_attitude *attitude, float dt)
     app.position[2] += app.velocity[2] * dt;
 }
 
+static void fill_record(output_record *record, const board_sample *sample, const imufuse_attitude *attitude,
+                        uint32_t filter_flags, uint32_t health)
+{
+    record->sequence = app.samples;
+    record->time_us = board_microseconds();
+    record->quaternion[0] = attitude->quaternion.w;
+    record->quaternion[1] = attitude->quaternion.x;
+    record->quaternion[2] = attitude->quaternion.y;
+    record->quaternion[3] = attitude->quaternion.z;
+    memcpy(record->gyro, sample->gyro, sizeof record->gyro);
+    memcpy(record->accelerometer, sample->accelerometer, sizeof record->accelerometer);
+    memcpy(record->magnetometer, sample->magnetometer, sizeof record->magnetometer);
+    record->temperature = sample->temperature;
+    memcpy(record->position, app.position, sizeof record->position);
+    memcpy(record->velocity, app.velocity, sizeof record->velocity);
+    record->filter_flags = filter_flags;
+    record->sensor_health = health;
+}
+
 static void filter_and_queue(board_sample *sample, uint32_t health)
 {
-    output_record record;
-    const imufuse_attitude *attitude;
     const float *magnetometer = (health & BOARD_SENSOR_MAGNETOMETER_FAILED) ? NULL : sample->magnetometer;
+    const imufuse_attitude *attitude;
+    output_record *record;
+    uint32_t filter_flags;
 
     subtract_bias(sample->gyro, app.settings.gyro_bias);
-    record.filter_flags =
+    filter_flags =
         filter_runner_update(&app.runner, sample->gyro, sample->accelerometer, magnetometer, sample->dt);
     attitude = filter_runner_output(&app.runner);
     integrate_position(attitude, sample->dt);
 
-    record.sequence = app.samples;
-    record.time_us = board_microseconds();
-    record.quaternion[0] = attitude->quaternion.w;
-    record.quaternion[1] = attitude->quaternion.x;
-    record.quaternion[2] = attitude->quaternion.y;
-    record.quaternion[3] = attitude->quaternion.z;
-    memcpy(record.gyro, sample->gyro, sizeof record.gyro);
-    memcpy(record.accelerometer, sample->accelerometer, sizeof record.accelerometer);
-    memcpy(record.magnetometer, sample->magnetometer, sizeof record.magnetometer);
-    record.temperature = sample->temperature;
-    memcpy(record.position, app.position, sizeof record.position);
-    memcpy(record.velocity, app.velocity, sizeof record.velocity);
-    record.sensor_health = health;
-    if (!output_queue_put(&app.queue, &record)) {
+    /* The record is written into the queue's slot itself: no copy, and no
+       record at all for a sample the full queue drops. */
+    record = output_queue_reserve(&app.queue);
+    if (record == NULL) {
         app.dropped_samples++;
+    } else {
+        fill_record(record, sample, attitude, filter_flags, health);
+        output_queue_commit(&app.queue);
     }
     app.samples++;
 }

@@ -16,17 +16,20 @@ uint32_t output_queue_used(const output_queue *queue)
     return queue->head - queue->tail;
 }
 
-int output_queue_put(output_queue *queue, const output_record *record)
+output_record *output_queue_reserve(output_queue *queue)
 {
     const uint32_t head = queue->head;
     if (head - queue->tail >= OUTPUT_QUEUE_RECORDS) {
-        return 0;
+        return NULL;
     }
-    queue->records[head & (OUTPUT_QUEUE_RECORDS - 1u)] = *record;
-    /* Publish only after the copy: the consumer reads head first. */
+    return &queue->records[head & (OUTPUT_QUEUE_RECORDS - 1u)];
+}
+
+void output_queue_commit(output_queue *queue)
+{
+    /* Publish only after the slot is filled: the consumer reads head first. */
     __asm__ volatile("" ::: "memory");
-    queue->head = head + 1u;
-    return 1;
+    queue->head = queue->head + 1u;
 }
 
 const output_record *output_queue_peek(const output_queue *queue)

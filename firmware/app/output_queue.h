@@ -4,8 +4,9 @@
  *
  * One producer (the sample tick) and one consumer (the main loop), no locks:
  * the same free-running-counter scheme as board/byte_ring.h, one record per
- * slot. A full queue refuses the record; the caller counts it as dropped and
- * the host sees the gap in the sequence numbers.
+ * slot. The tick fills its record straight into the queue's slot (no copy
+ * in the interrupt). A full queue has no slot to give; the caller counts the
+ * sample as dropped and the host sees the gap in the sequence numbers.
  */
 #ifndef APP_OUTPUT_QUEUE_H
 #define APP_OUTPUT_QUEUE_H
@@ -37,8 +38,11 @@ typedef struct {
 } output_queue;
 
 void output_queue_init(output_queue *queue);
-/* Producer: copy `record` in; 0 when full. */
-int output_queue_put(output_queue *queue, const output_record *record);
+/* Producer: the free slot to fill in place, or NULL when the queue is full;
+   output_queue_commit() then hands the filled slot to the consumer (call
+   it only after a reserve that gave a slot). */
+output_record *output_queue_reserve(output_queue *queue);
+void output_queue_commit(output_queue *queue);
 /* Consumer: the oldest record, or NULL when empty; release it with
    output_queue_pop() once it has been sent. */
 const output_record *output_queue_peek(const output_queue *queue);

@@ -66,21 +66,31 @@ static void test_settings_refused(void)
 
 /* ---- output queue ---- */
 
+/* The tick's way of queueing: fill the reserved slot, commit it. 0 when the
+   queue is full. */
+static int queue_sequence(output_queue *queue, uint32_t sequence)
+{
+    output_record *slot = output_queue_reserve(queue);
+    if (slot == NULL) {
+        return 0;
+    }
+    memset(slot, 0, sizeof *slot);
+    slot->sequence = sequence;
+    output_queue_commit(queue);
+    return 1;
+}
+
 static void test_output_queue_full_and_order(void)
 {
     static output_queue queue;
-    output_record record;
     uint32_t i;
     uint32_t expected = 0;
-    memset(&record, 0, sizeof record);
     output_queue_init(&queue);
     CHECK(output_queue_peek(&queue) == NULL);
     for (i = 0; i < OUTPUT_QUEUE_RECORDS; i++) {
-        record.sequence = i;
-        CHECK(output_queue_put(&queue, &record));
+        CHECK(queue_sequence(&queue, i));
     }
-    record.sequence = 999;
-    CHECK(!output_queue_put(&queue, &record)); /* full: refused, not overwritten */
+    CHECK(!queue_sequence(&queue, 999)); /* full: refused, not overwritten */
     CHECK(output_queue_used(&queue) == OUTPUT_QUEUE_RECORDS);
     /* Many times around the ring, oldest first. */
     for (i = OUTPUT_QUEUE_RECORDS; i < 10u * OUTPUT_QUEUE_RECORDS; i++) {
@@ -88,8 +98,7 @@ static void test_output_queue_full_and_order(void)
         CHECK(oldest != NULL && oldest->sequence == expected);
         output_queue_pop(&queue);
         expected++;
-        record.sequence = i;
-        CHECK(output_queue_put(&queue, &record));
+        CHECK(queue_sequence(&queue, i));
     }
     while (output_queue_peek(&queue) != NULL) {
         CHECK(output_queue_peek(&queue)->sequence == expected);
