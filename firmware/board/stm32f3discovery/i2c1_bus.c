@@ -92,6 +92,23 @@ static imufuse_bus_status finish_with_stop(void)
     return IMUFUSE_BUS_OK;
 }
 
+/* START with the slave address and `count_and_end` (NBYTES, AUTOEND) in
+   CR2, then the register address as the first byte; both transfers begin
+   so. A peripheral left busy by an earlier failure is reset first. */
+static imufuse_bus_status start_with_register(uint8_t device, uint8_t register_address, uint32_t count_and_end)
+{
+    imufuse_bus_status status;
+    if (I2C1->ISR & I2C_ISR_BUSY) {
+        peripheral_reset();
+    }
+    I2C1->CR2 = I2C_CR2_SADD(device) | count_and_end | I2C_CR2_START;
+    if ((status = wait_for(I2C_ISR_TXIS)) != IMUFUSE_BUS_OK) {
+        return recover(status);
+    }
+    I2C1->TXDR = register_address;
+    return IMUFUSE_BUS_OK;
+}
+
 static imufuse_bus_status i2c1_read(void *context, uint8_t device, uint8_t register_address, uint8_t *data,
                                     size_t length)
 {
@@ -101,15 +118,11 @@ static imufuse_bus_status i2c1_read(void *context, uint8_t device, uint8_t regis
     if (data == NULL || length == 0u || length > 255u) {
         return IMUFUSE_BUS_ERROR;
     }
-    if (I2C1->ISR & I2C_ISR_BUSY) {
-        peripheral_reset();
-    }
     /* Address phase: one byte, no STOP, then a repeated START to read. */
-    I2C1->CR2 = I2C_CR2_SADD(device) | I2C_CR2_NBYTES(1u) | I2C_CR2_START;
-    if ((status = wait_for(I2C_ISR_TXIS)) != IMUFUSE_BUS_OK) {
-        return recover(status);
+    status = start_with_register(device, register_address, I2C_CR2_NBYTES(1u));
+    if (status != IMUFUSE_BUS_OK) {
+        return status;
     }
-    I2C1->TXDR = register_address;
     if ((status = wait_for(I2C_ISR_TC)) != IMUFUSE_BUS_OK) {
         return recover(status);
     }
@@ -132,14 +145,10 @@ static imufuse_bus_status i2c1_write(void *context, uint8_t device, uint8_t regi
     if (data == NULL || length == 0u || length > 254u) {
         return IMUFUSE_BUS_ERROR;
     }
-    if (I2C1->ISR & I2C_ISR_BUSY) {
-        peripheral_reset();
+    status = start_with_register(device, register_address, I2C_CR2_NBYTES(length + 1u) | I2C_CR2_AUTOEND);
+    if (status != IMUFUSE_BUS_OK) {
+        return status;
     }
-    I2C1->CR2 = I2C_CR2_SADD(device) | I2C_CR2_NBYTES(length + 1u) | I2C_CR2_AUTOEND | I2C_CR2_START;
-    if ((status = wait_for(I2C_ISR_TXIS)) != IMUFUSE_BUS_OK) {
-        return recover(status);
-    }
-    I2C1->TXDR = register_address;
     for (i = 0; i < length; i++) {
         if ((status = wait_for(I2C_ISR_TXIS)) != IMUFUSE_BUS_OK) {
             return recover(status);
