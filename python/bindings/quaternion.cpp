@@ -11,12 +11,28 @@ using namespace nb::literals;
 
 namespace {
 
-imufuse_mat3 matrix_of(const RowInput &m, Py_ssize_t row) {
+// Row readers for map_rows.
+imufuse_quat quaternion_row(const RowInput &input, Py_ssize_t row) { return input.quat(row); }
+imufuse_vec3 vector_row(const RowInput &input, Py_ssize_t row) { return input.vec3(row); }
+imufuse_mat3 matrix_row(const RowInput &input, Py_ssize_t row) {
     imufuse_mat3 r;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j)
-            r.m[i][j] = static_cast<imufuse_real>(m.at(row, 3 * i + j));
+            r.m[i][j] = static_cast<imufuse_real>(input.at(row, 3 * i + j));
     return r;
+}
+
+// The one-argument functions: `function` of every row of `object` (rows of `width`, read by
+// `read`); its results (quaternions, vectors or matrices) are rows of `out_width`.
+template <class Read, class Function>
+nb::object map_rows(nb::handle object, Py_ssize_t width, const char *name, Py_ssize_t out_width, Read read,
+                    Function function) {
+    RowInput input(object, width, name);
+    Rows rows = common_rows({&input});
+    Result out(rows, out_width);
+    for (Py_ssize_t i = 0; i < rows.count; ++i)
+        out.put(i, function(read(input, i)));
+    return out.take();
 }
 
 nb::object multiply(nb::handle a, nb::handle b) {
@@ -25,16 +41,6 @@ nb::object multiply(nb::handle a, nb::handle b) {
     Result out(rows, 4);
     for (Py_ssize_t i = 0; i < rows.count; ++i)
         out.put(i, imufuse_quat_multiply(qa.quat(row_of(qa, i)), qb.quat(row_of(qb, i))));
-    return out.take();
-}
-
-// f(q) -> quaternion, for conjugate and normalize.
-template <class Function> nb::object map_quaternion(nb::handle q, Function function) {
-    RowInput input(q, 4, "q");
-    Rows rows = common_rows({&input});
-    Result out(rows, 4);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        out.put(i, function(input.quat(i)));
     return out.take();
 }
 
@@ -47,71 +53,41 @@ template <class Function> nb::object rotate_with(nb::handle q, nb::handle v, Fun
     return out.take();
 }
 
-nb::object to_matrix(nb::handle q) {
-    RowInput input(q, 4, "q");
-    Rows rows = common_rows({&input});
-    Result out(rows, 9);
-    for (Py_ssize_t i = 0; i < rows.count; ++i) {
-        imufuse_mat3 m = imufuse_quat_to_matrix(input.quat(i));
-        double *d = out.row(i);
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c)
-                d[3 * r + c] = static_cast<double>(m.m[r][c]);
-    }
-    return out.take();
+nb::object conjugate(nb::handle q) { return map_rows(q, 4, "q", 4, quaternion_row, imufuse_quat_conjugate); }
+
+nb::object normalize(nb::handle q) {
+    return map_rows(q, 4, "q", 4, quaternion_row,
+                    [](imufuse_quat x) { return imufuse_quat_normalized(x, nullptr); });
 }
 
+nb::object to_matrix(nb::handle q) { return map_rows(q, 4, "q", 9, quaternion_row, imufuse_quat_to_matrix); }
+
 nb::object from_matrix(nb::handle m) {
-    RowInput input(m, 9, "matrix");
-    Rows rows = common_rows({&input});
-    Result out(rows, 4);
-    for (Py_ssize_t i = 0; i < rows.count; ++i) {
-        imufuse_mat3 matrix = matrix_of(input, i);
-        out.put(i, imufuse_quat_from_matrix(&matrix));
-    }
-    return out.take();
+    return map_rows(m, 9, "matrix", 4, matrix_row,
+                    [](imufuse_mat3 matrix) { return imufuse_quat_from_matrix(&matrix); });
 }
 
 nb::object to_euler(nb::handle q) {
-    RowInput input(q, 4, "q");
-    Rows rows = common_rows({&input});
-    Result out(rows, 3);
-    for (Py_ssize_t i = 0; i < rows.count; ++i) {
-        imufuse_euler e = imufuse_quat_to_euler(input.quat(i));
-        out.put(i, imufuse_vec3_make(e.roll, e.pitch, e.yaw));
-    }
-    return out.take();
+    return map_rows(q, 4, "q", 3, quaternion_row, [](imufuse_quat x) {
+        imufuse_euler e = imufuse_quat_to_euler(x);
+        return imufuse_vec3_make(e.roll, e.pitch, e.yaw);
+    });
 }
 
 nb::object from_euler(nb::handle angles) {
-    RowInput input(angles, 3, "angles");
-    Rows rows = common_rows({&input});
-    Result out(rows, 4);
-    for (Py_ssize_t i = 0; i < rows.count; ++i) {
-        imufuse_vec3 v = input.vec3(i);
+    return map_rows(angles, 3, "angles", 4, vector_row, [](imufuse_vec3 v) {
         imufuse_euler e;
         e.roll = v.x, e.pitch = v.y, e.yaw = v.z;
-        out.put(i, imufuse_quat_from_euler(e));
-    }
-    return out.take();
+        return imufuse_quat_from_euler(e);
+    });
 }
 
 nb::object to_rotation_vector(nb::handle q) {
-    RowInput input(q, 4, "q");
-    Rows rows = common_rows({&input});
-    Result out(rows, 3);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        out.put(i, imufuse_quat_to_rotation_vector(input.quat(i)));
-    return out.take();
+    return map_rows(q, 4, "q", 3, quaternion_row, imufuse_quat_to_rotation_vector);
 }
 
 nb::object from_rotation_vector(nb::handle r) {
-    RowInput input(r, 3, "rotation_vector");
-    Rows rows = common_rows({&input});
-    Result out(rows, 4);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        out.put(i, imufuse_quat_from_rotation_vector(input.vec3(i)));
-    return out.take();
+    return map_rows(r, 3, "rotation_vector", 4, vector_row, imufuse_quat_from_rotation_vector);
 }
 
 // t: a number or an (N,) array.
@@ -146,12 +122,8 @@ nb::object angle_between(nb::handle a, nb::handle b) {
 
 void bind_quaternion(nb::module_ &m) {
     m.def("quaternion_multiply", &multiply, "a"_a, "b"_a, "Hamilton product a (x) b.");
-    m.def("quaternion_conjugate", [](nb::handle q) {
-        return map_quaternion(q, imufuse_quat_conjugate);
-    }, "q"_a, "Conjugate [w, -x, -y, -z].");
-    m.def("quaternion_normalize", [](nb::handle q) {
-        return map_quaternion(q, [](imufuse_quat x) { return imufuse_quat_normalized(x, nullptr); });
-    }, "q"_a, "Unit quaternion; zero or non-finite rows give the identity.");
+    m.def("quaternion_conjugate", &conjugate, "q"_a, "Conjugate [w, -x, -y, -z].");
+    m.def("quaternion_normalize", &normalize, "q"_a, "Unit quaternion; zero or non-finite rows give the identity.");
     m.def("quaternion_rotate", [](nb::handle q, nb::handle v) {
         return rotate_with(q, v, imufuse_quat_rotate);
     }, "q"_a, "v"_a, "q (x) v (x) q*: sensor -> earth.");

@@ -49,6 +49,12 @@ public:
     }
     void put(Py_ssize_t i, imufuse_quat q) { store_quaternion(row(i), q); }
     void put(Py_ssize_t i, imufuse_vec3 v) { store_vec3(row(i), v); }
+    void put(Py_ssize_t i, const imufuse_mat3 &m) { // row-major, 9 numbers
+        double *d = row(i);
+        for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+                d[3 * r + c] = static_cast<double>(m.m[r][c]);
+    }
     nb::object take() {
         if (rows_.single && width_ == 0)
             return nb::float_(scalar_);
