@@ -23,15 +23,6 @@ static void init_default(imufuse_complementary *f) {
     CHECK(imufuse_complementary_init(f, NULL) == 0);
 }
 
-/* Angle between estimated and true up (atan2: accurate near zero). */
-static double inclination_error(imufuse_quat estimate, imufuse_quat truth) {
-    imufuse_vec3 a = imufuse_quat_rotate_inverse(estimate, vec(0, 0, 1));
-    imufuse_vec3 b = imufuse_quat_rotate_inverse(truth, vec(0, 0, 1));
-    imufuse_vec3 c = imufuse_vec3_cross(a, b);
-    return atan2(sqrt((double)c.x * c.x + (double)c.y * c.y + (double)c.z * c.z),
-                 (double)a.x * b.x + (double)a.y * b.y + (double)a.z * b.z);
-}
-
 /* The step is exact to 5th order in the angle per step: a constant rate
    about the vertical gives the continuous closed form q_z(w t). */
 static void test_constant_rate_closed_form(void) {

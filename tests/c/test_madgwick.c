@@ -95,7 +95,6 @@ static void test_static_tilts(void) {
     for (i = 0; i < sizeof tilts / sizeof tilts[0]; i++) {
         imufuse_madgwick f;
         imufuse_quat truth = euler(tilts[i][0] * DEG, tilts[i][1] * DEG, 0);
-        imufuse_euler e;
         int k;
         init_with_beta(&f, 0.1);
         /* first sample: the tilt, no integration */
@@ -106,15 +105,8 @@ static void test_static_tilts(void) {
         for (k = 0; k < 3000; k++) {
             imufuse_madgwick_update(&f, vec(0, 0, 0), resting_accelerometer(truth), NULL, (imufuse_real)0.01);
         }
-        e = imufuse_quat_to_euler(f.output.quaternion);
         /* the roll/pitch of the estimate, heading aside */
-        {
-            imufuse_vec3 up = imufuse_quat_rotate_inverse(f.output.quaternion, vec(0, 0, 1));
-            imufuse_vec3 up_true = imufuse_quat_rotate_inverse(truth, vec(0, 0, 1));
-            double cosine = up.x * up_true.x + up.y * up_true.y + up.z * up_true.z;
-            CHECK(acos(cosine > 1 ? 1 : cosine) < 0.2 * DEG);
-        }
-        (void)e;
+        CHECK(inclination_error(f.output.quaternion, truth) < 0.2 * DEG);
     }
 }
 

@@ -20,14 +20,6 @@ static void init_gains(imufuse_mahony *f, double kp, double ki) {
     CHECK(imufuse_mahony_init(f, &s) == 0);
 }
 
-/* Angle between the estimated and the true up (inclination error). */
-static double inclination_error(imufuse_quat estimate, imufuse_quat truth) {
-    imufuse_vec3 a = imufuse_quat_rotate_inverse(estimate, vec(0, 0, 1));
-    imufuse_vec3 b = imufuse_quat_rotate_inverse(truth, vec(0, 0, 1));
-    double c = a.x * b.x + a.y * b.y + a.z * b.z;
-    return acos(c > 1 ? 1 : c);
-}
-
 /* Each step is a rotation by 2 atan(|w| dt / 2) (first-order step,
    normalised): after n steps about y, [cos(n atan), 0, sin(n atan), 0]. */
 static void test_constant_rate_closed_form(void) {

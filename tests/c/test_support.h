@@ -1,7 +1,7 @@
 /*
  * test_support.h - small constructors shared by the C tests: vectors and
- * orientations written in double, converted to the build's real type; and a
- * componentwise vector check.
+ * orientations written in double, converted to the build's real type; the
+ * inclination error; and a componentwise vector check.
  */
 #ifndef IMUFUSE_TEST_SUPPORT_H
 #define IMUFUSE_TEST_SUPPORT_H
@@ -28,6 +28,16 @@ static inline imufuse_quat euler(double roll, double pitch, double yaw) {
 /* What a resting accelerometer at orientation q measures: 9.81 m/s^2 up. */
 static inline imufuse_vec3 resting_accelerometer(imufuse_quat q) {
     return imufuse_quat_rotate_inverse(q, vec(0, 0, 9.81));
+}
+
+/* Angle between the estimated and the true up (the inclination error), rad;
+   atan2 of |a x b| and a . b stays accurate near zero, where acos would not. */
+static inline double inclination_error(imufuse_quat estimate, imufuse_quat truth) {
+    imufuse_vec3 a = imufuse_quat_rotate_inverse(estimate, vec(0, 0, 1));
+    imufuse_vec3 b = imufuse_quat_rotate_inverse(truth, vec(0, 0, 1));
+    imufuse_vec3 c = imufuse_vec3_cross(a, b);
+    return atan2(sqrt((double)c.x * c.x + (double)c.y * c.y + (double)c.z * c.z),
+                 (double)a.x * b.x + (double)a.y * b.y + (double)a.z * b.z);
 }
 
 /* Each component of v within tol of (x, y, z). */
