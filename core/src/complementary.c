@@ -423,7 +423,9 @@ static IMUFUSE_ALWAYS_INLINE uint32_t update_started(imufuse_complementary *f, i
     if (accelerometer_usable(f, acc_squared)) {
         horizontal_axes half;
         imufuse_vec3 feedback;
-        /* kept now: not live through the step */
+        /* kept now: not live through the step; field by field, since
+           imufuse_store_accelerometer's VSTM costs 2 instructions more per
+           update here (M4F bench: 6D 175.5 -> 177.5) */
         out->accelerometer.x = acc.x;
         out->accelerometer.y = acc.y;
         out->accelerometer.z = acc.z;
