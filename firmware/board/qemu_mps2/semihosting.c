@@ -3,6 +3,8 @@
  */
 #include "semihosting.h"
 
+#include <string.h>
+
 enum {
     SYS_OPEN = 0x01,
     SYS_CLOSE = 0x02,
@@ -28,18 +30,9 @@ static int32_t semihosting_call(uint32_t operation, const void *parameter)
     return (int32_t)r0;
 }
 
-static uint32_t string_length(const char *text)
-{
-    uint32_t length = 0;
-    while (text[length] != '\0') {
-        length++;
-    }
-    return length;
-}
-
 int32_t semihosting_open_read(const char *path)
 {
-    const uint32_t block[3] = {(uint32_t)path, OPEN_MODE_READ_BINARY, string_length(path)};
+    const uint32_t block[3] = {(uint32_t)path, OPEN_MODE_READ_BINARY, (uint32_t)strlen(path)};
     return semihosting_call(SYS_OPEN, block);
 }
 
