@@ -147,13 +147,10 @@ int imufuse_moving_average_vec3_init(imufuse_moving_average_vec3 *m, imufuse_vec
 }
 
 void imufuse_moving_average_vec3_reset(imufuse_moving_average_vec3 *m) {
-    int axis;
     m->count = 0;
     m->next = 0;
-    for (axis = 0; axis < 3; axis++) {
-        compensated_reset(&m->window_sum[axis]);
-        compensated_reset(&m->lap_sum[axis]);
-    }
+    imufuse_compensated_sum3_reset(m->window_sum);
+    imufuse_compensated_sum3_reset(m->lap_sum);
     m->skipped_samples = 0;
     m->mean = imufuse_vec3_make(0, 0, 0);
 }
