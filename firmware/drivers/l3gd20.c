@@ -6,11 +6,6 @@
 
 /* Registers (datasheet Table 17). */
 #define REGISTER_WHO_AM_I 0x0Fu
-#define REGISTER_CTRL_REG1 0x20u
-#define REGISTER_CTRL_REG2 0x21u
-#define REGISTER_CTRL_REG3 0x22u
-#define REGISTER_CTRL_REG4 ST_MEMS_REGISTER_CTRL_REG4
-#define REGISTER_CTRL_REG5 0x24u
 #define REGISTER_OUT_TEMP 0x26u
 /* Bits. */
 #define CTRL_REG1_POWER_ON 0x08u          /* PD */
@@ -110,31 +105,23 @@ static imufuse_sensor_status identify(l3gd20 *device) {
 
 static void compute_expected_registers(l3gd20 *device) {
     const l3gd20_settings *s = &device->settings;
-    device->control4 = (uint8_t)(((unsigned)s->range << 4) |
-                                 (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u));
-    device->control5 = (uint8_t)(CTRL_REG5_OUTPUT_LPF2 | (s->fifo ? CTRL_REG5_FIFO_ENABLE : 0u));
-    device->fifo_control =
+    st_mems_configuration *configuration = &device->configuration;
+    configuration->control4 = (uint8_t)(((unsigned)s->range << 4) |
+                                        (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u));
+    configuration->control5 =
+        (uint8_t)(CTRL_REG5_OUTPUT_LPF2 | (s->fifo ? CTRL_REG5_FIFO_ENABLE : 0u));
+    configuration->fifo_control =
         s->fifo ? (uint8_t)(FIFO_CTRL_STREAM_MODE | s->fifo_watermark) : 0u;
 }
 
-/* Power down first, reset the FIFO through bypass mode, then stream mode,
- * and power on last with the chosen rate. */
+/* The shared control block (st_mems_configure), powered on last with the
+ * chosen rate and bandwidth. */
 static imufuse_sensor_status configure(l3gd20 *device) {
     const l3gd20_settings *s = &device->settings;
     uint8_t control1 = (uint8_t)(((unsigned)s->rate << 6) | ((unsigned)s->bandwidth << 4) |
                                  CTRL_REG1_POWER_ON | CTRL_REG1_ALL_AXES);
     uint8_t control3 = s->watermark_interrupt ? CTRL_REG3_WATERMARK_ON_INT2 : 0u;
-    const uint8_t sequence[][2] = {
-        {REGISTER_CTRL_REG1, CTRL_REG1_ALL_AXES},
-        {REGISTER_CTRL_REG2, 0},
-        {REGISTER_CTRL_REG3, control3},
-        {REGISTER_CTRL_REG4, device->control4},
-        {ST_MEMS_REGISTER_FIFO_CTRL, 0},
-        {REGISTER_CTRL_REG5, device->control5},
-        {ST_MEMS_REGISTER_FIFO_CTRL, device->fifo_control},
-        {REGISTER_CTRL_REG1, control1},
-    };
-    return st_mems_write_sequence(&device->port, sequence, sizeof sequence / sizeof sequence[0]);
+    return st_mems_configure(&device->port, control1, control3, &device->configuration);
 }
 
 imufuse_sensor_status l3gd20_init(l3gd20 *device, const imufuse_bus *bus,
@@ -187,13 +174,13 @@ imufuse_sensor_status l3gd20_read(l3gd20 *device, l3gd20_sample *sample, int *ov
         /* The mean of the new samples: for a filter stepped once per tick,
          * mean rate x tick = the rotation over the samples' span. */
         st_mems_fifo_report report;
-        status = st_mems_read_fifo_mean(&device->port, device->fifo_control,
+        status = st_mems_read_fifo_mean(&device->port, device->configuration.fifo_control,
                                         device->rate_per_count, &sample->angular_rate, sample->raw,
                                         &report);
         lost = report.overrun;
     } else {
         int16_t raw[3];
-        status = st_mems_read_newest(&device->port, device->control4, device->control5, raw, &lost);
+        status = st_mems_read_newest(&device->port, &device->configuration, raw, &lost);
         if (status == IMUFUSE_SENSOR_OK) {
             scale_sample(device, raw, sample);
         }
@@ -216,7 +203,8 @@ imufuse_sensor_status l3gd20_read_fifo(l3gd20 *device, l3gd20_sample *samples, s
     if (capacity > ST_MEMS_FIFO_DEPTH) {
         capacity = ST_MEMS_FIFO_DEPTH;
     }
-    status = st_mems_read_fifo(&device->port, device->fifo_control, raw, capacity, report);
+    status = st_mems_read_fifo(&device->port, device->configuration.fifo_control, raw, capacity,
+                               report);
     for (index = 0; index < report->samples_read; index++) {
         scale_sample(device, raw[index], &samples[index]);
     }

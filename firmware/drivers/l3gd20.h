@@ -143,9 +143,7 @@ typedef struct {
     l3gd20_chip chip;
     imufuse_real rate_per_count; /* rad/s per count */
     /* What init wrote, checked again on every read (a chip reset shows). */
-    uint8_t control4;
-    uint8_t control5;
-    uint8_t fifo_control;
+    st_mems_configuration configuration;
     int initialised;
 } l3gd20;
 

@@ -6,13 +6,7 @@
 
 #include <string.h>
 
-/* Accelerometer registers (datasheet Table 17). */
-#define ACCELEROMETER_CTRL_REG1 0x20u
-#define ACCELEROMETER_CTRL_REG2 0x21u
-#define ACCELEROMETER_CTRL_REG3 0x22u
-#define ACCELEROMETER_CTRL_REG4 ST_MEMS_REGISTER_CTRL_REG4
-#define ACCELEROMETER_CTRL_REG5 0x24u
-/* Bits. */
+/* Accelerometer bits (its registers are the shared block of st_mems.h). */
 #define CTRL_REG1_ALL_AXES 0x07u           /* Zen Yen Xen */
 #define CTRL_REG4_BLOCK_DATA_UPDATE 0x80u
 #define CTRL_REG4_HIGH_RESOLUTION 0x08u
@@ -206,27 +200,15 @@ imufuse_sensor_status lsm303dlhc_check_identity(const imufuse_bus *bus) {
     /* The accelerometer has no identification register: it must at least
      * acknowledge its address (a NACK is returned as such). */
     accelerometer = accelerometer_port(bus);
-    return st_mems_read(&accelerometer, ACCELEROMETER_CTRL_REG1, &control1, 1);
+    return st_mems_read(&accelerometer, ST_MEMS_REGISTER_CTRL_REG1, &control1, 1);
 }
 
-/* Registers in the order they are written: power down first, the FIFO reset
- * through bypass mode (FIFO_CTRL = 0) before stream mode is chosen, the output
- * rate last, so that no sample is taken with half a configuration. */
+/* The shared control block (st_mems_configure), no interrupt routed
+ * (CTRL_REG3_A = 0), the output rate last. */
 static imufuse_sensor_status configure_accelerometer(lsm303dlhc *device) {
-    const lsm303dlhc_settings *s = &device->settings;
-    const st_mems_port *port = &device->accelerometer;
-    uint8_t control1 = (uint8_t)(((unsigned)s->accelerometer_rate << 4) | CTRL_REG1_ALL_AXES);
-    const uint8_t sequence[][2] = {
-        {ACCELEROMETER_CTRL_REG1, CTRL_REG1_ALL_AXES},
-        {ACCELEROMETER_CTRL_REG2, 0},
-        {ACCELEROMETER_CTRL_REG3, 0},
-        {ACCELEROMETER_CTRL_REG4, device->control4},
-        {ST_MEMS_REGISTER_FIFO_CTRL, 0},
-        {ACCELEROMETER_CTRL_REG5, device->control5},
-        {ST_MEMS_REGISTER_FIFO_CTRL, device->fifo_control},
-        {ACCELEROMETER_CTRL_REG1, control1},
-    };
-    return st_mems_write_sequence(port, sequence, sizeof sequence / sizeof sequence[0]);
+    uint8_t control1 =
+        (uint8_t)(((unsigned)device->settings.accelerometer_rate << 4) | CTRL_REG1_ALL_AXES);
+    return st_mems_configure(&device->accelerometer, control1, 0, &device->configuration);
 }
 
 static imufuse_sensor_status configure_magnetometer(lsm303dlhc *device) {
@@ -247,13 +229,14 @@ static imufuse_sensor_status configure_magnetometer(lsm303dlhc *device) {
 
 static void compute_expected_registers(lsm303dlhc *device) {
     const lsm303dlhc_settings *s = &device->settings;
-    device->control4 = (uint8_t)(((unsigned)s->accelerometer_range << 4) |
-                                 (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u) |
-                                 (s->high_resolution ? CTRL_REG4_HIGH_RESOLUTION : 0u));
-    device->control5 = s->accelerometer_fifo ? CTRL_REG5_FIFO_ENABLE : 0u;
-    device->fifo_control = s->accelerometer_fifo
-                               ? (uint8_t)(FIFO_CTRL_STREAM_MODE | s->accelerometer_fifo_watermark)
-                               : 0u;
+    st_mems_configuration *configuration = &device->configuration;
+    configuration->control4 = (uint8_t)(((unsigned)s->accelerometer_range << 4) |
+                                        (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u) |
+                                        (s->high_resolution ? CTRL_REG4_HIGH_RESOLUTION : 0u));
+    configuration->control5 = s->accelerometer_fifo ? CTRL_REG5_FIFO_ENABLE : 0u;
+    configuration->fifo_control =
+        s->accelerometer_fifo ? (uint8_t)(FIFO_CTRL_STREAM_MODE | s->accelerometer_fifo_watermark)
+                              : 0u;
     device->mode_register = MR_CONTINUOUS;
 }
 
@@ -314,14 +297,13 @@ imufuse_sensor_status lsm303dlhc_read_acceleration(lsm303dlhc *device,
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
     if (device->settings.accelerometer_fifo) {
-        status = st_mems_read_fifo_mean(&device->accelerometer, device->fifo_control,
+        status = st_mems_read_fifo_mean(&device->accelerometer, device->configuration.fifo_control,
                                         device->acceleration_per_count, &sample->acceleration,
                                         sample->raw, &report);
         lost = report.overrun;
     } else {
         int16_t raw[3];
-        status = st_mems_read_newest(&device->accelerometer, device->control4, device->control5,
-                                     raw, &lost);
+        status = st_mems_read_newest(&device->accelerometer, &device->configuration, raw, &lost);
         if (status == IMUFUSE_SENSOR_OK) {
             scale_acceleration(device, raw, sample);
         }
@@ -350,7 +332,8 @@ imufuse_sensor_status lsm303dlhc_read_acceleration_fifo(lsm303dlhc *device,
     if (capacity > ST_MEMS_FIFO_DEPTH) {
         capacity = ST_MEMS_FIFO_DEPTH;
     }
-    status = st_mems_read_fifo(&device->accelerometer, device->fifo_control, raw, capacity, report);
+    status = st_mems_read_fifo(&device->accelerometer, device->configuration.fifo_control, raw,
+                               capacity, report);
     for (index = 0; index < report->samples_read; index++) {
         scale_acceleration(device, raw[index], &samples[index]);
     }
@@ -364,7 +347,7 @@ imufuse_sensor_status lsm303dlhc_read_mean_acceleration(lsm303dlhc *device,
     if (!fifo_is_readable(device, report) || mean_acceleration == NULL) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
-    return st_mems_read_fifo_mean(&device->accelerometer, device->fifo_control,
+    return st_mems_read_fifo_mean(&device->accelerometer, device->configuration.fifo_control,
                                   device->acceleration_per_count, mean_acceleration, newest, report);
 }
 

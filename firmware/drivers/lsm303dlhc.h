@@ -163,9 +163,7 @@ typedef struct {
     imufuse_real field_per_count_xy;     /* microtesla per count, X and Y */
     imufuse_real field_per_count_z;      /* microtesla per count, Z */
     /* What init wrote, checked again on every read (a chip reset shows). */
-    uint8_t control4;
-    uint8_t control5;
-    uint8_t fifo_control;
+    st_mems_configuration configuration;
     uint8_t mode_register;
     /* The last magnetometer output bytes delivered (see read_magnetic_field). */
     uint8_t last_magnetometer_bytes[6];

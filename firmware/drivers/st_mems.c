@@ -216,8 +216,9 @@ imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t e
 #define STATUS_NEW_XYZ 0x08u     /* ZYXDA */
 #define STATUS_OVERRUN_XYZ 0x80u /* ZYXOR */
 
-imufuse_sensor_status st_mems_read_newest(const st_mems_port *port, uint8_t expected_control4,
-                                          uint8_t expected_control5, int16_t raw[3], int *overrun) {
+imufuse_sensor_status st_mems_read_newest(const st_mems_port *port,
+                                          const st_mems_configuration *expected, int16_t raw[3],
+                                          int *overrun) {
     /* One burst from CTRL_REG4 (23h) through OUT_Z_H (2Dh); offsets into it. */
     enum {
         CONTROL4 = 0,
@@ -233,7 +234,7 @@ imufuse_sensor_status st_mems_read_newest(const st_mems_port *port, uint8_t expe
     if (status != IMUFUSE_SENSOR_OK) {
         return status;
     }
-    if (bytes[CONTROL4] != expected_control4 || bytes[CONTROL5] != expected_control5) {
+    if (bytes[CONTROL4] != expected->control4 || bytes[CONTROL5] != expected->control5) {
         return IMUFUSE_SENSOR_VERIFY_FAILED;
     }
     *overrun = (bytes[STATUS] & STATUS_OVERRUN_XYZ) != 0;
@@ -246,11 +247,26 @@ imufuse_sensor_status st_mems_read_newest(const st_mems_port *port, uint8_t expe
     return IMUFUSE_SENSOR_OK;
 }
 
-imufuse_sensor_status st_mems_write_sequence(const st_mems_port *port, const uint8_t (*pairs)[2],
-                                             size_t count) {
+/* CTRL_REG1's power-on value: X, Y, Z enabled, no output rate. */
+#define CTRL_REG1_POWERED_DOWN 0x07u
+
+imufuse_sensor_status st_mems_configure(const st_mems_port *port, uint8_t control1,
+                                        uint8_t control3,
+                                        const st_mems_configuration *configuration) {
+    const uint8_t sequence[][2] = {
+        {ST_MEMS_REGISTER_CTRL_REG1, CTRL_REG1_POWERED_DOWN},
+        {ST_MEMS_REGISTER_CTRL_REG2, 0},
+        {ST_MEMS_REGISTER_CTRL_REG3, control3},
+        {ST_MEMS_REGISTER_CTRL_REG4, configuration->control4},
+        {ST_MEMS_REGISTER_FIFO_CTRL, 0},
+        {ST_MEMS_REGISTER_CTRL_REG5, configuration->control5},
+        {ST_MEMS_REGISTER_FIFO_CTRL, configuration->fifo_control},
+        {ST_MEMS_REGISTER_CTRL_REG1, control1},
+    };
     size_t index;
-    for (index = 0; index < count; index++) {
-        imufuse_sensor_status status = st_mems_write_verified(port, pairs[index][0], pairs[index][1]);
+    for (index = 0; index < sizeof sequence / sizeof sequence[0]; index++) {
+        imufuse_sensor_status status = st_mems_write_verified(port, sequence[index][0],
+                                                              sequence[index][1]);
         if (status != IMUFUSE_SENSOR_OK) {
             return status;
         }

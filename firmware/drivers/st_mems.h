@@ -11,6 +11,8 @@
  *
  *  - st_mems_port: one chip on a bus, with its address flag bits;
  *  - register read / write / write-and-verify through the port;
+ *  - the control block CTRL_REG1-5 and FIFO_CTRL written in one safe order,
+ *    and the registers every read checks again (st_mems_configuration);
  *  - decoding of little- and big-endian 16-bit words, portably;
  *  - draining the FIFO: FIFO_SRC decoding and reading every stored sample.
  *
@@ -37,7 +39,11 @@ extern "C" {
 #define ST_MEMS_FIFO_DEPTH 32u
 
 /* Shared register addresses (same in both chips' register maps). */
+#define ST_MEMS_REGISTER_CTRL_REG1 0x20u
+#define ST_MEMS_REGISTER_CTRL_REG2 0x21u
+#define ST_MEMS_REGISTER_CTRL_REG3 0x22u
 #define ST_MEMS_REGISTER_CTRL_REG4 0x23u
+#define ST_MEMS_REGISTER_CTRL_REG5 0x24u
 #define ST_MEMS_REGISTER_STATUS 0x27u
 #define ST_MEMS_REGISTER_OUT_X_L 0x28u
 #define ST_MEMS_REGISTER_FIFO_CTRL 0x2Eu
@@ -66,6 +72,16 @@ typedef struct {
     uint8_t read_flag;           /* OR-ed into the address of a read (SPI: 0x80) */
     uint8_t auto_increment_flag; /* OR-ed in when more than one byte moves */
 } st_mems_port;
+
+/*
+ * The control registers init writes that every read checks again: a chip
+ * that was reset (brown-out) or stopped answering reads back otherwise.
+ */
+typedef struct {
+    uint8_t control4;     /* CTRL_REG4: scale, BDU, byte order */
+    uint8_t control5;     /* CTRL_REG5: FIFO_EN among others */
+    uint8_t fifo_control; /* FIFO_CTRL: mode and watermark */
+} st_mems_configuration;
 
 /* What one drain of the FIFO found. */
 typedef struct {
@@ -134,16 +150,26 @@ imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t e
  * FIFO off: the newest sample, by one transfer of CTRL_REG4..OUT_Z_H (23h-
  * 2Dh, 11 bytes; the layout both chips share: CTRL_REG4, CTRL_REG5, two
  * chip-specific registers, STATUS, OUT_X_L..OUT_Z_H). CTRL_REG4/5 come
- * along and must equal what init wrote (else IMUFUSE_SENSOR_VERIFY_FAILED:
+ * along and must equal `expected` (else IMUFUSE_SENSOR_VERIFY_FAILED:
  * a reset chip would be read with the wrong scale). *overrun = ZYXOR;
  * IMUFUSE_SENSOR_NO_DATA when ZYXDA says there is no new sample.
  */
-imufuse_sensor_status st_mems_read_newest(const st_mems_port *port, uint8_t expected_control4,
-                                          uint8_t expected_control5, int16_t raw[3], int *overrun);
+imufuse_sensor_status st_mems_read_newest(const st_mems_port *port,
+                                          const st_mems_configuration *expected, int16_t raw[3],
+                                          int *overrun);
 
-/* Write and verify register/value pairs in order; stops at the first failure. */
-imufuse_sensor_status st_mems_write_sequence(const st_mems_port *port, const uint8_t (*pairs)[2],
-                                             size_t count);
+/*
+ * Write and verify the shared control block in the order both chips need,
+ * so that no sample is taken with half a configuration: CTRL_REG1 = 07h
+ * first (axes on, no output rate: the LSM303DLHC's ODR = 0 and the L3GD20's
+ * PD = 0 both mean powered down), CTRL_REG2 = 0 (high-pass filter off),
+ * CTRL_REG3 = `control3`, CTRL_REG4, FIFO_CTRL = 0 (bypass mode resets the
+ * FIFO), CTRL_REG5, FIFO_CTRL, and CTRL_REG1 = `control1` (the output rate)
+ * last. Stops at the first failure and returns it.
+ */
+imufuse_sensor_status st_mems_configure(const st_mems_port *port, uint8_t control1,
+                                        uint8_t control3,
+                                        const st_mems_configuration *configuration);
 
 #ifdef __cplusplus
 }
