@@ -64,6 +64,8 @@ template <class Settings> constexpr SettingField<Settings> int_setting(const cha
     return {name, nullptr, m};
 }
 
+// A Kind: the C filter and settings types, the Python class name, whether the gyro bias is
+// settable, the settings (fields), and the C functions (the same signatures for every filter).
 struct MadgwickKind {
     using Filter = imufuse_madgwick;
     using Settings = imufuse_madgwick_settings;
@@ -71,14 +73,11 @@ struct MadgwickKind {
     static constexpr bool has_gyro_bias_setter = false;
     static constexpr SettingField<Settings> fields[] = {
         real_setting("beta", &Settings::beta), real_setting("max_dt", &Settings::max_dt)};
-    static void default_settings(Settings *s) { imufuse_madgwick_default_settings(s); }
-    static int init(Filter *f, const Settings *s) { return imufuse_madgwick_init(f, s); }
-    static void reset(Filter *f) { imufuse_madgwick_reset(f); }
-    static int set_quaternion(Filter *f, imufuse_quat q) { return imufuse_madgwick_set_quaternion(f, q); }
-    static uint32_t update(Filter *f, imufuse_vec3 g, imufuse_vec3 a, const imufuse_vec3 *m,
-                           imufuse_real dt) {
-        return imufuse_madgwick_update(f, g, a, m, dt);
-    }
+    static constexpr auto default_settings = imufuse_madgwick_default_settings;
+    static constexpr auto init = imufuse_madgwick_init;
+    static constexpr auto reset = imufuse_madgwick_reset;
+    static constexpr auto set_quaternion = imufuse_madgwick_set_quaternion;
+    static constexpr auto update = imufuse_madgwick_update;
 };
 
 struct MahonyKind {
@@ -89,15 +88,12 @@ struct MahonyKind {
     static constexpr SettingField<Settings> fields[] = {
         real_setting("kp", &Settings::kp), real_setting("ki", &Settings::ki),
         real_setting("max_dt", &Settings::max_dt)};
-    static void default_settings(Settings *s) { imufuse_mahony_default_settings(s); }
-    static int init(Filter *f, const Settings *s) { return imufuse_mahony_init(f, s); }
-    static void reset(Filter *f) { imufuse_mahony_reset(f); }
-    static int set_quaternion(Filter *f, imufuse_quat q) { return imufuse_mahony_set_quaternion(f, q); }
-    static int set_gyro_bias(Filter *f, imufuse_vec3 b) { return imufuse_mahony_set_gyro_bias(f, b); }
-    static uint32_t update(Filter *f, imufuse_vec3 g, imufuse_vec3 a, const imufuse_vec3 *m,
-                           imufuse_real dt) {
-        return imufuse_mahony_update(f, g, a, m, dt);
-    }
+    static constexpr auto default_settings = imufuse_mahony_default_settings;
+    static constexpr auto init = imufuse_mahony_init;
+    static constexpr auto reset = imufuse_mahony_reset;
+    static constexpr auto set_quaternion = imufuse_mahony_set_quaternion;
+    static constexpr auto set_gyro_bias = imufuse_mahony_set_gyro_bias;
+    static constexpr auto update = imufuse_mahony_update;
 };
 
 struct ComplementaryKind {
@@ -117,17 +113,12 @@ struct ComplementaryKind {
         real_setting("magnetic_norm_threshold", &Settings::magnetic_norm_threshold),
         real_setting("magnetic_dip_threshold", &Settings::magnetic_dip_threshold),
         real_setting("magnetic_new_field_time", &Settings::magnetic_new_field_time)};
-    static void default_settings(Settings *s) { imufuse_complementary_default_settings(s); }
-    static int init(Filter *f, const Settings *s) { return imufuse_complementary_init(f, s); }
-    static void reset(Filter *f) { imufuse_complementary_reset(f); }
-    static int set_quaternion(Filter *f, imufuse_quat q) {
-        return imufuse_complementary_set_quaternion(f, q);
-    }
-    static int set_gyro_bias(Filter *f, imufuse_vec3 b) { return imufuse_complementary_set_gyro_bias(f, b); }
-    static uint32_t update(Filter *f, imufuse_vec3 g, imufuse_vec3 a, const imufuse_vec3 *m,
-                           imufuse_real dt) {
-        return imufuse_complementary_update(f, g, a, m, dt);
-    }
+    static constexpr auto default_settings = imufuse_complementary_default_settings;
+    static constexpr auto init = imufuse_complementary_init;
+    static constexpr auto reset = imufuse_complementary_reset;
+    static constexpr auto set_quaternion = imufuse_complementary_set_quaternion;
+    static constexpr auto set_gyro_bias = imufuse_complementary_set_gyro_bias;
+    static constexpr auto update = imufuse_complementary_update;
 };
 
 struct ClassicKind {
@@ -138,14 +129,11 @@ struct ClassicKind {
     static constexpr SettingField<Settings> fields[] = {
         real_setting("weight", &Settings::weight), real_setting("max_dt", &Settings::max_dt),
         int_setting("seed_formulas", &Settings::seed_formulas)};
-    static void default_settings(Settings *s) { imufuse_classic_default_settings(s); }
-    static int init(Filter *f, const Settings *s) { return imufuse_classic_init(f, s); }
-    static void reset(Filter *f) { imufuse_classic_reset(f); }
-    static int set_quaternion(Filter *f, imufuse_quat q) { return imufuse_classic_set_quaternion(f, q); }
-    static uint32_t update(Filter *f, imufuse_vec3 g, imufuse_vec3 a, const imufuse_vec3 *m,
-                           imufuse_real dt) {
-        return imufuse_classic_update(f, g, a, m, dt);
-    }
+    static constexpr auto default_settings = imufuse_classic_default_settings;
+    static constexpr auto init = imufuse_classic_init;
+    static constexpr auto reset = imufuse_classic_reset;
+    static constexpr auto set_quaternion = imufuse_classic_set_quaternion;
+    static constexpr auto update = imufuse_classic_update;
 };
 
 template <class Kind> constexpr bool has_field(const char *name) {
