@@ -303,7 +303,7 @@ void app_poll(void)
         /* Everything queued went out: tell the host that the replay ended. */
         app.end_of_data = 0;
         app.streaming = 0;
-        app_output_status(app.settings.format == PROTOCOL_FORMAT_BINARY, 0);
+        app_output_status(app.settings.format == PROTOCOL_FORMAT_BINARY);
     }
     show_leds();
 }

@@ -224,7 +224,7 @@ void app_execute_command(const protocol_command *command, int binary, uint16_t c
     case PROTOCOL_COMMAND_CALIBRATE: command_calibrate(&to, command->duration_ms); break;
     case PROTOCOL_COMMAND_SAVE: command_save(&to); break;
     case PROTOCOL_COMMAND_STATUS:
-        app_output_status(binary, command_sequence);
+        app_output_status(binary);
         if (binary) {
             reply(&to, PROTOCOL_RESULT_OK, NULL);
         }

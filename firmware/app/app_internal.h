@@ -64,8 +64,10 @@ void app_output_drain(void);
 /* A reply to a command, in binary (a COMMAND_REPLY frame) or as a text line. */
 void app_output_reply(int binary, uint16_t command_sequence, uint8_t command, uint8_t result,
                       const char *text);
-/* The status, as a STATUS frame or as a text reply line. */
-void app_output_status(int binary, uint16_t command_sequence);
+/* The status, as a STATUS frame or as a text reply line. A STATUS frame
+   carries no command's sequence number: a binary status command's
+   COMMAND_REPLY (sent by the caller) does. */
+void app_output_status(int binary);
 void app_output_text(const char *line);
 void app_fill_status(protocol_status *status);
 

@@ -213,13 +213,12 @@ void app_fill_status(protocol_status *status)
     }
 }
 
-void app_output_status(int binary, uint16_t command_sequence)
+void app_output_status(int binary)
 {
     protocol_status status;
     app_fill_status(&status);
     if (binary) {
         size_t n = binary_preamble(wire);
-        (void)command_sequence; /* the status frame itself is the answer */
         n += protocol_encode_status(wire + n, sizeof wire - n, app.frame_sequence, board_microseconds(), &status);
         app.frame_sequence++;
         write_waiting(wire, n);
