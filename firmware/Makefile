@@ -52,8 +52,10 @@ RAM_BUDGET := 16384
 # $(call objects,board,sources): object paths under build/<board>/
 objects = $(patsubst $(ROOT)/%.c,$(BUILD)/$(1)/%.o,$(2))
 
-F3_OBJECTS := $(call objects,stm32f3discovery,$(CORE_SOURCES) $(PROTOCOL_SOURCES) $(APP_SOURCES) $(STARTUP_SOURCES) $(F3_SOURCES))
-QEMU_OBJECTS := $(call objects,qemu_mps2,$(CORE_SOURCES) $(PROTOCOL_SOURCES) $(APP_SOURCES) $(STARTUP_SOURCES) $(QEMU_SOURCES))
+# The application image's sources on every board; each board adds its own.
+APPLICATION_SOURCES := $(CORE_SOURCES) $(PROTOCOL_SOURCES) $(APP_SOURCES) $(STARTUP_SOURCES)
+F3_OBJECTS := $(call objects,stm32f3discovery,$(APPLICATION_SOURCES) $(F3_SOURCES))
+QEMU_OBJECTS := $(call objects,qemu_mps2,$(APPLICATION_SOURCES) $(QEMU_SOURCES))
 BENCH_DIR := $(ROOT)/bench/mcu
 # The harness and the textbook Madgwick/Mahony anchors (bench/mcu/anchors).
 BENCH_SOURCES := $(BENCH_DIR)/harness.c $(BENCH_DIR)/vectors_bench.c $(wildcard $(BENCH_DIR)/anchors/textbook_*.c) \
