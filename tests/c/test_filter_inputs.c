@@ -84,6 +84,20 @@ static const imufuse_attitude *filter_output(const filter *f) {
     }
 }
 
+/* 1, after naming the filter (and "6D" or "9D" where given), when one of
+   its checks failed: the test then stops at the first failing filter. */
+static int stop_after_failure(const filter *f, const char *mode) {
+    if (!check_current_failed_) {
+        return 0;
+    }
+    if (mode != NULL) {
+        printf("  (filter %s, %s)\n", f->name, mode);
+    } else {
+        printf("  (filter %s)\n", f->name);
+    }
+    return 1;
+}
+
 static const double DT = 0.01;
 
 /* A sensor at roll 20, pitch -10, yaw 30 deg in a field of dip 60 deg. */
@@ -175,8 +189,7 @@ static void test_waits_for_a_usable_first_sample(void) {
             tilt = imufuse_tilt_quaternion(true_acc(), &ok);
             CHECK_NEAR(imufuse_quat_angle_between(out->quaternion, tilt), 0, TOL(2e-6, 1e-12));
         }
-        if (check_current_failed_) {
-            printf("  (filter %s)\n", f.name);
+        if (stop_after_failure(&f, NULL)) {
             return;
         }
     }
@@ -223,8 +236,7 @@ static void test_rejected_samples_change_nothing(void) {
                   IMUFUSE_FLAG_INPUT_REJECTED);
             CHECK(attitude_unchanged(&before, filter_output(&f)));
             CHECK(filter_output(&f)->flags == IMUFUSE_FLAG_INPUT_REJECTED);
-            if (check_current_failed_) {
-                printf("  (filter %s, %s)\n", f.name, nine_d ? "9D" : "6D");
+            if (stop_after_failure(&f, nine_d ? "9D" : "6D")) {
                 return;
             }
         }
@@ -255,8 +267,7 @@ static void test_time_gap_skips_the_gyro(void) {
             CHECK(flags == IMUFUSE_FLAG_TIME_GAP);
             CHECK(imufuse_quat_angle_between(filter_output(&f)->quaternion, before) <
                   (kind == MADGWICK ? 0.21 : 1e-3));
-            if (check_current_failed_) {
-                printf("  (filter %s, %s)\n", f.name, nine_d ? "9D" : "6D");
+            if (stop_after_failure(&f, nine_d ? "9D" : "6D")) {
                 return;
             }
         }
@@ -290,8 +301,7 @@ static void test_rejected_accelerometer_integrates_the_gyro(void) {
             CHECK(vec_equal(filter_output(&f)->accelerometer, vec(0, 0, 0))); /* zero is finite */
             CHECK(filter_update(&f, gyr, vec(0, -inf_value(), 0), m, (imufuse_real)DT) == expected);
             CHECK(vec_equal(filter_output(&f)->accelerometer, vec(0, 0, 0)));
-            if (check_current_failed_) {
-                printf("  (filter %s, %s)\n", f.name, nine_d ? "9D" : "6D");
+            if (stop_after_failure(&f, nine_d ? "9D" : "6D")) {
                 return;
             }
         }
@@ -314,8 +324,7 @@ static void test_rejected_magnetometer(void) {
                   IMUFUSE_FLAG_MAGNETOMETER_REJECTED);
             CHECK(quat_is_unit(filter_output(&f)->quaternion));
         }
-        if (check_current_failed_) {
-            printf("  (filter %s)\n", f.name);
+        if (stop_after_failure(&f, NULL)) {
             return;
         }
     }
@@ -381,8 +390,7 @@ static void test_set_quaternion_and_reset(void) {
         CHECK(out->flags == IMUFUSE_FLAG_INITIALISING);
         CHECK(quat_equal(out->quaternion, imufuse_quat_identity()));
         CHECK(vec_equal(out->gyro_bias, vec(0, 0, 0)));
-        if (check_current_failed_) {
-            printf("  (filter %s)\n", f.name);
+        if (stop_after_failure(&f, NULL)) {
             return;
         }
     }
@@ -492,8 +500,7 @@ static void test_range_edges(void) {
                                 (imufuse_real)DT) == expected);
             CHECK(quat_is_unit(filter_output(&f)->quaternion));
         }
-        if (check_current_failed_) {
-            printf("  (filter %s)\n", f.name);
+        if (stop_after_failure(&f, NULL)) {
             return;
         }
     }
