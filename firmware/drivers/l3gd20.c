@@ -4,6 +4,8 @@
  */
 #include "l3gd20.h"
 
+#include <string.h>
+
 /* Registers (datasheet Table 17). */
 #define REGISTER_WHO_AM_I 0x0Fu
 #define REGISTER_OUT_TEMP 0x26u
@@ -12,7 +14,6 @@
 #define CTRL_REG1_ALL_AXES 0x07u
 #define CTRL_REG3_WATERMARK_ON_INT2 0x04u /* I2_WTM */
 #define CTRL_REG4_BLOCK_DATA_UPDATE 0x80u
-#define CTRL_REG5_FIFO_ENABLE 0x40u
 #define CTRL_REG5_OUTPUT_LPF2 0x02u       /* Out_Sel = 10, HPen = 0 */
 #define FIFO_CTRL_STREAM_MODE 0x40u       /* FM[2:0] = 010 */
 /* SPI address byte (datasheet 5.2). */
@@ -109,7 +110,7 @@ static void compute_expected_registers(l3gd20 *device) {
     configuration->control4 = (uint8_t)(((unsigned)s->range << 4) |
                                         (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u));
     configuration->control5 =
-        (uint8_t)(CTRL_REG5_OUTPUT_LPF2 | (s->fifo ? CTRL_REG5_FIFO_ENABLE : 0u));
+        (uint8_t)(CTRL_REG5_OUTPUT_LPF2 | (s->fifo ? ST_MEMS_CTRL_REG5_FIFO_ENABLE : 0u));
     configuration->fifo_control =
         s->fifo ? (uint8_t)(FIFO_CTRL_STREAM_MODE | s->fifo_watermark) : 0u;
 }
@@ -154,41 +155,12 @@ imufuse_sensor_status l3gd20_init(l3gd20 *device, const imufuse_bus *bus,
 
 /* ---- reading ---- */
 
-static void scale_sample(const l3gd20 *device, const int16_t raw[3], l3gd20_sample *sample) {
-    imufuse_real scale = device->rate_per_count;
-    sample->raw[0] = raw[0];
-    sample->raw[1] = raw[1];
-    sample->raw[2] = raw[2];
-    sample->angular_rate = imufuse_vec3_make((imufuse_real)raw[0] * scale,
-                                             (imufuse_real)raw[1] * scale,
-                                             (imufuse_real)raw[2] * scale);
-}
-
 imufuse_sensor_status l3gd20_read(l3gd20 *device, l3gd20_sample *sample, int *overrun) {
-    int lost = 0;
-    imufuse_sensor_status status;
     if (device == NULL || !device->initialised || sample == NULL) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
-    if (device->settings.fifo) {
-        /* The mean of the new samples: for a filter stepped once per tick,
-         * mean rate x tick = the rotation over the samples' span. */
-        st_mems_fifo_report report;
-        status = st_mems_read_fifo_mean(&device->port, device->configuration.fifo_control,
-                                        device->rate_per_count, &sample->angular_rate, sample->raw,
-                                        &report);
-        lost = report.overrun;
-    } else {
-        int16_t raw[3];
-        status = st_mems_read_newest(&device->port, &device->configuration, raw, &lost);
-        if (status == IMUFUSE_SENSOR_OK) {
-            scale_sample(device, raw, sample);
-        }
-    }
-    if (overrun != NULL) {
-        *overrun = lost;
-    }
-    return status;
+    return st_mems_read_per_tick(&device->port, &device->configuration, device->rate_per_count,
+                                 &sample->angular_rate, sample->raw, overrun);
 }
 
 imufuse_sensor_status l3gd20_read_fifo(l3gd20 *device, l3gd20_sample *samples, size_t capacity,
@@ -206,7 +178,8 @@ imufuse_sensor_status l3gd20_read_fifo(l3gd20 *device, l3gd20_sample *samples, s
     status = st_mems_read_fifo(&device->port, device->configuration.fifo_control, raw, capacity,
                                report);
     for (index = 0; index < report->samples_read; index++) {
-        scale_sample(device, raw[index], &samples[index]);
+        samples[index].angular_rate = st_mems_scaled(raw[index], device->rate_per_count);
+        memcpy(samples[index].raw, raw[index], sizeof samples[index].raw);
     }
     return status;
 }

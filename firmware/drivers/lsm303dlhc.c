@@ -10,7 +10,6 @@
 #define CTRL_REG1_ALL_AXES 0x07u           /* Zen Yen Xen */
 #define CTRL_REG4_BLOCK_DATA_UPDATE 0x80u
 #define CTRL_REG4_HIGH_RESOLUTION 0x08u
-#define CTRL_REG5_FIFO_ENABLE 0x40u
 #define FIFO_CTRL_STREAM_MODE 0x80u        /* FM[1:0] = 10 */
 /* Sub-address bit 7: auto-increment (datasheet 5.1.1). */
 #define ACCELEROMETER_AUTO_INCREMENT 0x80u
@@ -233,7 +232,7 @@ static void compute_expected_registers(lsm303dlhc *device) {
     configuration->control4 = (uint8_t)(((unsigned)s->accelerometer_range << 4) |
                                         (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u) |
                                         (s->high_resolution ? CTRL_REG4_HIGH_RESOLUTION : 0u));
-    configuration->control5 = s->accelerometer_fifo ? CTRL_REG5_FIFO_ENABLE : 0u;
+    configuration->control5 = s->accelerometer_fifo ? ST_MEMS_CTRL_REG5_FIFO_ENABLE : 0u;
     configuration->fifo_control =
         s->accelerometer_fifo ? (uint8_t)(FIFO_CTRL_STREAM_MODE | s->accelerometer_fifo_watermark)
                               : 0u;
@@ -277,41 +276,14 @@ imufuse_sensor_status lsm303dlhc_init(lsm303dlhc *device, const imufuse_bus *bus
 
 /* ---- accelerometer ---- */
 
-static void scale_acceleration(const lsm303dlhc *device, const int16_t raw[3],
-                               lsm303dlhc_acceleration *sample) {
-    imufuse_real scale = device->acceleration_per_count;
-    sample->raw[0] = raw[0];
-    sample->raw[1] = raw[1];
-    sample->raw[2] = raw[2];
-    sample->acceleration = imufuse_vec3_make((imufuse_real)raw[0] * scale,
-                                             (imufuse_real)raw[1] * scale,
-                                             (imufuse_real)raw[2] * scale);
-}
-
 imufuse_sensor_status lsm303dlhc_read_acceleration(lsm303dlhc *device,
                                                    lsm303dlhc_acceleration *sample, int *overrun) {
-    st_mems_fifo_report report;
-    int lost = 0;
-    imufuse_sensor_status status;
     if (device == NULL || !device->initialised || sample == NULL) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
-    if (device->settings.accelerometer_fifo) {
-        status = st_mems_read_fifo_mean(&device->accelerometer, device->configuration.fifo_control,
-                                        device->acceleration_per_count, &sample->acceleration,
-                                        sample->raw, &report);
-        lost = report.overrun;
-    } else {
-        int16_t raw[3];
-        status = st_mems_read_newest(&device->accelerometer, &device->configuration, raw, &lost);
-        if (status == IMUFUSE_SENSOR_OK) {
-            scale_acceleration(device, raw, sample);
-        }
-    }
-    if (overrun != NULL) {
-        *overrun = lost;
-    }
-    return status;
+    return st_mems_read_per_tick(&device->accelerometer, &device->configuration,
+                                 device->acceleration_per_count, &sample->acceleration, sample->raw,
+                                 overrun);
 }
 
 static int fifo_is_readable(const lsm303dlhc *device, const st_mems_fifo_report *report) {
@@ -335,7 +307,8 @@ imufuse_sensor_status lsm303dlhc_read_acceleration_fifo(lsm303dlhc *device,
     status = st_mems_read_fifo(&device->accelerometer, device->configuration.fifo_control, raw,
                                capacity, report);
     for (index = 0; index < report->samples_read; index++) {
-        scale_acceleration(device, raw[index], &samples[index]);
+        samples[index].acceleration = st_mems_scaled(raw[index], device->acceleration_per_count);
+        memcpy(samples[index].raw, raw[index], sizeof samples[index].raw);
     }
     return status;
 }

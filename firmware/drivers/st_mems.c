@@ -212,6 +212,11 @@ imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t e
     return IMUFUSE_SENSOR_OK;
 }
 
+imufuse_vec3 st_mems_scaled(const int16_t raw[3], imufuse_real scale) {
+    return imufuse_vec3_make((imufuse_real)raw[0] * scale, (imufuse_real)raw[1] * scale,
+                             (imufuse_real)raw[2] * scale);
+}
+
 /* STATUS bits (LSM303DLHC 7.1.8 STATUS_REG_A, L3GD20 7.9 STATUS_REG). */
 #define STATUS_NEW_XYZ 0x08u     /* ZYXDA */
 #define STATUS_OVERRUN_XYZ 0x80u /* ZYXOR */
@@ -245,6 +250,28 @@ imufuse_sensor_status st_mems_read_newest(const st_mems_port *port,
         raw[axis] = st_mems_int16_from_little_endian(&bytes[DATA + 2 * axis]);
     }
     return IMUFUSE_SENSOR_OK;
+}
+
+imufuse_sensor_status st_mems_read_per_tick(const st_mems_port *port,
+                                            const st_mems_configuration *expected,
+                                            imufuse_real scale, imufuse_vec3 *value,
+                                            int16_t raw[3], int *overrun) {
+    int lost = 0;
+    imufuse_sensor_status status;
+    if (expected->control5 & ST_MEMS_CTRL_REG5_FIFO_ENABLE) {
+        st_mems_fifo_report report;
+        status = st_mems_read_fifo_mean(port, expected->fifo_control, scale, value, raw, &report);
+        lost = report.overrun;
+    } else {
+        status = st_mems_read_newest(port, expected, raw, &lost);
+        if (status == IMUFUSE_SENSOR_OK) {
+            *value = st_mems_scaled(raw, scale);
+        }
+    }
+    if (overrun != NULL) {
+        *overrun = lost;
+    }
+    return status;
 }
 
 /* CTRL_REG1's power-on value: X, Y, Z enabled, no output rate. */

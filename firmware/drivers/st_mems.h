@@ -49,6 +49,9 @@ extern "C" {
 #define ST_MEMS_REGISTER_FIFO_CTRL 0x2Eu
 #define ST_MEMS_REGISTER_FIFO_SRC 0x2Fu
 
+/* CTRL_REG5 bit 6 FIFO_EN (LSM303DLHC 7.1.5 CTRL_REG5_A; L3GD20 7.6). */
+#define ST_MEMS_CTRL_REG5_FIFO_ENABLE 0x40u
+
 /*
  * FIFO_SRC bits (LSM303DLHC 7.1.13 FIFO_SRC_REG_A; L3GD20 7.14 FIFO_SRC_REG):
  *   bit 7 WTM: the FIFO level is at or above the watermark;
@@ -146,6 +149,9 @@ imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t e
                                              imufuse_real scale, imufuse_vec3 *mean,
                                              int16_t newest[3], st_mems_fifo_report *report);
 
+/* raw[axis] x scale: a sample in the driver's units. */
+imufuse_vec3 st_mems_scaled(const int16_t raw[3], imufuse_real scale);
+
 /*
  * FIFO off: the newest sample, by one transfer of CTRL_REG4..OUT_Z_H (23h-
  * 2Dh, 11 bytes; the layout both chips share: CTRL_REG4, CTRL_REG5, two
@@ -157,6 +163,20 @@ imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t e
 imufuse_sensor_status st_mems_read_newest(const st_mems_port *port,
                                           const st_mems_configuration *expected, int16_t raw[3],
                                           int *overrun);
+
+/*
+ * A sensor's value for this tick, in the driver's units (`scale` per count);
+ * raw gets the newest sample's words. FIFO on (FIFO_EN in expected->control5):
+ * the mean of every sample that arrived since the last read
+ * (st_mems_read_fifo_mean), so that for a filter stepped once per tick mean x
+ * tick period covers the samples' span with none used twice or skipped;
+ * *overrun = the FIFO had filled up. FIFO off: the newest sample
+ * (st_mems_read_newest), *overrun = ZYXOR. *overrun may be NULL.
+ */
+imufuse_sensor_status st_mems_read_per_tick(const st_mems_port *port,
+                                            const st_mems_configuration *expected,
+                                            imufuse_real scale, imufuse_vec3 *value,
+                                            int16_t raw[3], int *overrun);
 
 /*
  * Write and verify the shared control block in the order both chips need,
