@@ -159,6 +159,10 @@ template <class Kind> std::string setting_names() {
     return names;
 }
 
+// m/s^2, the value of IMUFUSE_STANDARD_GRAVITY; a double in both builds (the default gravity
+// norm of the filters without their own).
+constexpr double standard_gravity = 9.80665;
+
 template <class Kind> class FilterObject {
 public:
     using Filter = typename Kind::Filter;
@@ -258,7 +262,7 @@ public:
 
     double gravity_norm() const {
         if constexpr (has_field<Kind>("gravity_norm"))
-            return nb::cast<double>(setting("gravity_norm"));
+            return static_cast<double>(filter_.settings.gravity_norm);
         return gravity_norm_;
     }
     void set_gravity_norm(double g) { gravity_norm_ = g; }
@@ -269,18 +273,19 @@ public:
                 return field.get(filter_.settings);
         raise_value_error("no setting %s", name);
     }
-    nb::dict settings() const {
+    nb::dict settings() const { return settings_dict(filter_.settings, gravity_norm_); }
+    // The C settings and, for a filter without its own, the gravity norm of the outputs.
+    static nb::dict settings_dict(const Settings &s, double gravity_norm) {
         nb::dict d;
         for (const auto &field : Kind::fields)
-            d[field.name] = field.get(filter_.settings);
+            d[field.name] = field.get(s);
         if constexpr (!has_field<Kind>("gravity_norm"))
-            d["gravity_norm"] = gravity_norm_;
+            d["gravity_norm"] = gravity_norm;
         return d;
     }
     std::string repr() const {
-        std::string text = std::string(Kind::name) + "(rate=" + number_text(rate_);
-        for (const auto &field : Kind::fields)
-            text += std::string(", ") + field.name + "=" + number_text(field.number(filter_.settings));
+        std::string text = std::string(Kind::name) + "(rate=" + number_text(rate_) + ", " +
+                           settings_text(filter_.settings);
         if constexpr (!has_field<Kind>("gravity_norm"))
             text += ", gravity_norm=" + number_text(gravity_norm_);
         return text + ", precision='" + (IMUFUSE_REAL_IS_DOUBLE ? "float64" : "float32") + "')";
@@ -293,7 +298,7 @@ private:
         std::snprintf(text, sizeof text, IMUFUSE_REAL_IS_DOUBLE ? "%.10g" : "%.7g", v);
         return text;
     }
-    std::string settings_text(const Settings &s) const {
+    static std::string settings_text(const Settings &s) {
         std::string text;
         for (const auto &field : Kind::fields) {
             if (!text.empty())
@@ -409,7 +414,7 @@ private:
 
     Filter filter_;
     double rate_ = 1.0;
-    double gravity_norm_ = 9.80665; // standard gravity, m/s^2, as IMUFUSE_STANDARD_GRAVITY
+    double gravity_norm_ = standard_gravity;
 };
 
 template <class Kind> void bind_filter(nb::module_ &m, const char *doc) {
@@ -463,12 +468,7 @@ template <class Kind> void bind_filter(nb::module_ &m, const char *doc) {
     cls.def_static("default_settings", []() {
         typename Kind::Settings s;
         Kind::default_settings(&s);
-        nb::dict d;
-        for (const auto &field : Kind::fields)
-            d[field.name] = field.get(s);
-        if constexpr (!has_field<Kind>("gravity_norm"))
-            d["gravity_norm"] = 9.80665;
-        return d;
+        return Object::settings_dict(s, standard_gravity);
     }, "The C defaults, a dict.");
 }
 
