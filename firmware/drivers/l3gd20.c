@@ -20,8 +20,6 @@
 #define SPI_READ 0x80u
 #define SPI_AUTO_INCREMENT 0x40u
 
-#define WATERMARK_TICKS 2u
-
 /* ---- rates and scales ---- */
 
 static imufuse_real rate_hz_of(l3gd20_chip chip, l3gd20_rate rate) {
@@ -63,14 +61,13 @@ l3gd20_settings l3gd20_default_settings(uint32_t loop_rate_hz) {
     l3gd20_settings settings;
     uint32_t loop_hz = loop_rate_hz ? loop_rate_hz : 100u;
     /* Never slower than the loop: 760 Hz for loops above 380 Hz. */
-    uint32_t rate_hz = loop_hz > 380u ? 760u : 380u;
-    uint32_t watermark = (WATERMARK_TICKS * rate_hz + loop_hz - 1u) / loop_hz;
     settings.rate = loop_hz > 380u ? L3GD20_RATE_760_HZ : L3GD20_RATE_380_HZ;
     settings.bandwidth = 2; /* 50 Hz at both rates */
     settings.range = L3GD20_RANGE_500_DPS;
     settings.block_data_update = 1;
     settings.fifo = 1;
-    settings.fifo_watermark = (uint8_t)(watermark > 31u ? 31u : watermark);
+    settings.fifo_watermark =
+        st_mems_watermark((uint32_t)rate_hz_of(L3GD20_CHIP_L3GD20, settings.rate), loop_hz);
     settings.watermark_interrupt = 0;
     settings.accept_l3gd20h = 1;
     settings.chip_select = 0;

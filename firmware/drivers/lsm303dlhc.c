@@ -28,8 +28,6 @@
 /* An overflowed axis reads F000h. */
 #define MAGNETOMETER_OVERFLOW (-4096)
 
-/* Fewest loop ticks' worth the FIFO should hold before the watermark. */
-#define WATERMARK_TICKS 2u
 
 /* ---- rates and scales ---- */
 
@@ -122,25 +120,17 @@ static lsm303dlhc_magnetometer_rate magnetometer_rate_at_most(imufuse_real hz) {
     return (lsm303dlhc_magnetometer_rate)code;
 }
 
-/* A watermark of WATERMARK_TICKS ticks' worth of samples (1..31). */
-static uint8_t watermark_for(imufuse_real rate_hz, imufuse_real loop_hz) {
-    imufuse_real samples = (imufuse_real)WATERMARK_TICKS * rate_hz / loop_hz;
-    if (samples >= IMUFUSE_R(31.0)) {
-        return 31u;
-    }
-    return samples < IMUFUSE_R(1.0) ? 1u : (uint8_t)(samples + IMUFUSE_R(0.999));
-}
-
 lsm303dlhc_settings lsm303dlhc_default_settings(uint32_t loop_rate_hz) {
     lsm303dlhc_settings settings;
-    imufuse_real loop_hz = (imufuse_real)(loop_rate_hz ? loop_rate_hz : 100u);
+    uint32_t loop = loop_rate_hz ? loop_rate_hz : 100u;
+    imufuse_real loop_hz = (imufuse_real)loop;
     settings.accelerometer_rate = accelerometer_rate_at_least(IMUFUSE_R(4.0) * loop_hz);
     settings.accelerometer_range = LSM303DLHC_ACCELEROMETER_4_G;
     settings.high_resolution = 1;
     settings.block_data_update = 1;
     settings.accelerometer_fifo = 1;
-    settings.accelerometer_fifo_watermark =
-        watermark_for(lsm303dlhc_accelerometer_rate_hz(settings.accelerometer_rate), loop_hz);
+    settings.accelerometer_fifo_watermark = st_mems_watermark(
+        (uint32_t)lsm303dlhc_accelerometer_rate_hz(settings.accelerometer_rate), loop);
     settings.magnetometer_rate = magnetometer_rate_at_most(loop_hz);
     settings.magnetometer_range = LSM303DLHC_MAGNETOMETER_1_9_GAUSS;
     settings.temperature_sensor = 1;

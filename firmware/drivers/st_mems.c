@@ -81,6 +81,21 @@ int16_t st_mems_int16_from_big_endian(const uint8_t bytes[2]) {
     return int16_from_word(((unsigned)bytes[0] << 8) | (unsigned)bytes[1]);
 }
 
+/* Loop ticks' worth of samples the FIFO holds before the watermark. */
+#define WATERMARK_TICKS 2u
+
+uint8_t st_mems_watermark(uint32_t rate_hz, uint32_t loop_hz) {
+    uint32_t samples;
+    if (loop_hz == 0u) {
+        return ST_MEMS_FIFO_SRC_LEVEL_MASK;
+    }
+    if (loop_hz >= WATERMARK_TICKS * rate_hz) {
+        return 1u; /* and the sum below cannot overflow */
+    }
+    samples = (WATERMARK_TICKS * rate_hz + loop_hz - 1u) / loop_hz;
+    return (uint8_t)(samples > ST_MEMS_FIFO_SRC_LEVEL_MASK ? ST_MEMS_FIFO_SRC_LEVEL_MASK : samples);
+}
+
 size_t st_mems_fifo_level(uint8_t fifo_source) {
     if (fifo_source & ST_MEMS_FIFO_SRC_OVERRUN) {
         return ST_MEMS_FIFO_DEPTH;

@@ -113,6 +113,13 @@ imufuse_sensor_status st_mems_write_verified(const st_mems_port *port, uint8_t r
 int16_t st_mems_int16_from_little_endian(const uint8_t bytes[2]);
 int16_t st_mems_int16_from_big_endian(const uint8_t bytes[2]);
 
+/*
+ * The drivers' default FIFO watermark: two loop ticks' worth of samples of a
+ * chip running at `rate_hz` read by a loop at `loop_hz`, rounded up, 1..31
+ * (the WTM / FTH field). A loop of 0 Hz gets 31.
+ */
+uint8_t st_mems_watermark(uint32_t rate_hz, uint32_t loop_hz);
+
 /* Number of unread samples that a FIFO_SRC value announces (0..32). */
 size_t st_mems_fifo_level(uint8_t fifo_source);
 
