@@ -3,13 +3,11 @@
  */
 #include "app.h"
 
-#include <math.h>
 #include <stddef.h>
 #include <string.h>
 
 #include "app_internal.h"
 #include "board/board.h"
-#include "imufuse/attitude.h"
 #include "text_builder.h"
 
 app_state app;
@@ -21,23 +19,6 @@ static void subtract_bias(float gyro[3], const float bias[3])
     gyro[0] -= bias[0];
     gyro[1] -= bias[1];
     gyro[2] -= bias[2];
-}
-
-/* The seed's position: earth-frame linear acceleration integrated twice
-   (rectangle rule). It drifts within seconds; it is kept because the seed's
-   text line carries it. Non-finite input leaves it unchanged. */
-static void integrate_position(const imufuse_attitude *attitude, float dt)
-{
-    const imufuse_vec3 linear = imufuse_attitude_linear_acceleration_earth(attitude, IMUFUSE_STANDARD_GRAVITY);
-    if (!isfinite(linear.x) || !isfinite(linear.y) || !isfinite(linear.z) || !isfinite(dt) || dt <= 0.0f) {
-        return;
-    }
-    app.velocity[0] += linear.x * dt;
-    app.velocity[1] += linear.y * dt;
-    app.velocity[2] += linear.z * dt;
-    app.position[0] += app.velocity[0] * dt;
-    app.position[1] += app.velocity[1] * dt;
-    app.position[2] += app.velocity[2] * dt;
 }
 
 static void fill_record(output_record *record, const board_sample *sample, const imufuse_attitude *attitude,
@@ -53,8 +34,12 @@ static void fill_record(output_record *record, const board_sample *sample, const
     memcpy(record->accelerometer, sample->accelerometer, sizeof record->accelerometer);
     memcpy(record->magnetometer, sample->magnetometer, sizeof record->magnetometer);
     record->temperature = sample->temperature;
-    memcpy(record->position, app.position, sizeof record->position);
-    memcpy(record->velocity, app.velocity, sizeof record->velocity);
+    record->position[0] = app.dead_reckoning.position.x;
+    record->position[1] = app.dead_reckoning.position.y;
+    record->position[2] = app.dead_reckoning.position.z;
+    record->velocity[0] = app.dead_reckoning.velocity.x;
+    record->velocity[1] = app.dead_reckoning.velocity.y;
+    record->velocity[2] = app.dead_reckoning.velocity.z;
     record->filter_flags = filter_flags;
     record->sensor_health = health;
 }
@@ -62,6 +47,8 @@ static void fill_record(output_record *record, const board_sample *sample, const
 static void filter_and_queue(board_sample *sample, uint32_t health)
 {
     const float *magnetometer = (health & BOARD_SENSOR_MAGNETOMETER_FAILED) ? NULL : sample->magnetometer;
+    const imufuse_vec3 accelerometer = {sample->accelerometer[0], sample->accelerometer[1],
+                                        sample->accelerometer[2]};
     const imufuse_attitude *attitude;
     output_record *record;
     uint32_t filter_flags;
@@ -70,7 +57,11 @@ static void filter_and_queue(board_sample *sample, uint32_t health)
     filter_flags =
         filter_runner_update(&app.runner, sample->gyro, sample->accelerometer, magnetometer, sample->dt);
     attitude = filter_runner_output(&app.runner);
-    integrate_position(attitude, sample->dt);
+    /* The seed's position: the core's dead reckoning (imufuse/dead_reckoning.h:
+       earth-frame linear acceleration integrated twice, trapezoidal, nothing
+       integrated over a gap). It drifts within seconds; it is kept because
+       the seed's text line carries it. */
+    (void)imufuse_dead_reckoning_update(&app.dead_reckoning, attitude->quaternion, accelerometer, sample->dt);
 
     /* The record is written into the queue's slot itself: no copy, and no
        record at all for a sample the full queue drops. */
@@ -113,8 +104,7 @@ void app_reset_filter(void)
 {
     const uint32_t saved = board_interrupts_disable();
     filter_runner_reset(&app.runner);
-    memset(app.velocity, 0, sizeof app.velocity);
-    memset(app.position, 0, sizeof app.position);
+    imufuse_dead_reckoning_reset(&app.dead_reckoning);
     board_interrupts_restore(saved);
 }
 
@@ -227,6 +217,7 @@ static void greet(void)
 
 void app_init(int board_status)
 {
+    imufuse_dead_reckoning_settings dead_reckoning_settings;
     memset(&app, 0, sizeof app);
     output_queue_init(&app.queue);
     protocol_decoder_init(&app.decoder);
@@ -234,6 +225,10 @@ void app_init(int board_status)
     app.sensors_ok_at_boot = board_status == 0;
     app.last_health = board_sensor_health();
     app.calibration.state = CALIBRATION_IDLE;
+    /* The default settings: standard gravity, and no integration over a gap
+       longer than 1 s. */
+    imufuse_dead_reckoning_default_settings(&dead_reckoning_settings);
+    (void)imufuse_dead_reckoning_init(&app.dead_reckoning, &dead_reckoning_settings);
     load_settings();
     if (app.settings.format == PROTOCOL_FORMAT_TEXT) {
         greet();

@@ -12,6 +12,7 @@
 
 #include "filter_runner.h"
 #include "gyro_calibration.h"
+#include "imufuse/dead_reckoning.h"
 #include "output_queue.h"
 #include "protocol/protocol.h"
 #include "settings.h"
@@ -34,8 +35,7 @@ typedef struct {
     volatile uint32_t samples;          /* (tick) since start */
     volatile uint32_t dropped_samples;  /* (tick) not queued: queue full */
     volatile uint32_t last_health;      /* (tick) BOARD_SENSOR_* */
-    float velocity[3];                  /* (tick) m/s, ENU */
-    float position[3];                  /* (tick) m, ENU */
+    imufuse_dead_reckoning dead_reckoning; /* (tick) the seed's position and velocity */
 
     uint16_t frame_sequence;    /* next binary frame's number */
     uint32_t next_sample_to_send; /* a later sample number means drops */
