@@ -1,7 +1,7 @@
 /*
  * test_st_mems.c - the shared helpers: two's-complement decoding of both
- * byte orders, the FIFO_SRC level rule, bus-status mapping and the address
- * flag bits a port adds.
+ * byte orders, the FIFO_SRC level rule, the default watermark, bus-status
+ * mapping and the address flag bits a port adds.
  */
 #include "check.h"
 #include "st_mems.h"
@@ -29,6 +29,19 @@ static void test_fifo_level(void) {
     CHECK(st_mems_fifo_level(0x9F) == 31);       /* WTM + 31 */
     CHECK(st_mems_fifo_level(0x40 | 0x1F) == 32); /* full, FSS 31 */
     CHECK(st_mems_fifo_level(0x40) == 32);        /* full, FSS 0 */
+}
+
+/* Two ticks' worth, rounded up, 1..31 (the drivers' default watermark). */
+static void test_watermark(void) {
+    CHECK(st_mems_watermark(380, 100) == 8);  /* 7.6 samples */
+    CHECK(st_mems_watermark(400, 100) == 8);  /* exactly 8 */
+    CHECK(st_mems_watermark(760, 500) == 4);  /* 3.04 */
+    CHECK(st_mems_watermark(1344, 2686) == 2); /* 1.0007 */
+    CHECK(st_mems_watermark(1344, 2688) == 1); /* exactly 1 */
+    CHECK(st_mems_watermark(1344, 100000) == 1);
+    CHECK(st_mems_watermark(760, 4294967295u) == 1); /* no overflow */
+    CHECK(st_mems_watermark(380, 10) == 31);  /* 76, capped */
+    CHECK(st_mems_watermark(380, 0) == 31);
 }
 
 static void test_bus_status_mapping(void) {
@@ -70,6 +83,7 @@ int main(void) {
     RUN(test_little_endian_words);
     RUN(test_big_endian_words);
     RUN(test_fifo_level);
+    RUN(test_watermark);
     RUN(test_bus_status_mapping);
     RUN(test_port_flags);
     RUN(test_status_names);
