@@ -254,8 +254,8 @@ static void fill_not_a_number(board_sample *sample)
 static void open_replay(void)
 {
     char path[160];
-    if (semihosting_command_line(path, sizeof path) != 0 || path[0] == '\0') {
-        path[0] = '\0';
+    if (semihosting_command_line(path, sizeof path) != 0) {
+        path[0] = '\0'; /* no command line: the default file */
     }
     if (replay_open(&replay, path[0] ? path : DEFAULT_REPLAY_PATH) != 0) {
         semihosting_write_string("qemu board: cannot open the replay file\n");
