@@ -171,9 +171,7 @@ static void test_acceleration_scaling_for_each_full_scale(void) {
             double x = 1000 * milli_g_per_lsb[range] * 1e-3 * G;
             double y = -1 * milli_g_per_lsb[range] * 1e-3 * G;
             double z = 2047 * milli_g_per_lsb[range] * 1e-3 * G;
-            CHECK_NEAR(sample.acceleration.x, x, relative_tolerance(x));
-            CHECK_NEAR(sample.acceleration.y, y, relative_tolerance(y));
-            CHECK_NEAR(sample.acceleration.z, z, relative_tolerance(z));
+            CHECK_VECTOR_NEAR(sample.acceleration, x, y, z);
         }
     }
 }
@@ -329,9 +327,7 @@ static void test_mean_acceleration(void) {
     sim_lsm303dlhc_accelerometer_tick(&sim, 400, -700, 1000);
     CHECK(lsm303dlhc_read_mean_acceleration(&chip, &mean, &report) == IMUFUSE_SENSOR_OK);
     CHECK(report.samples_read == 4);
-    CHECK_NEAR(mean.x, 0.250 * G, relative_tolerance(0.25 * G));
-    CHECK_NEAR(mean.y, -0.400 * G, relative_tolerance(0.4 * G));
-    CHECK_NEAR(mean.z, 1.000 * G, relative_tolerance(G));
+    CHECK_VECTOR_NEAR(mean, 0.250 * G, -0.400 * G, 1.000 * G);
 }
 
 /* Gains X,Y / Z in LSB/gauss (datasheet Table 75); 1 gauss = 100 uT. */
@@ -353,9 +349,7 @@ static void test_magnetic_field_scaling_and_order(void) {
         CHECK(lsm303dlhc_read_magnetic_field(&chip, &field) == IMUFUSE_SENSOR_OK);
         CHECK(field.raw[0] == 1000 && field.raw[1] == -1500 && field.raw[2] == 2000);
         CHECK(!field.saturated);
-        CHECK_NEAR(field.field.x, x, relative_tolerance(x));
-        CHECK_NEAR(field.field.y, y, relative_tolerance(y));
-        CHECK_NEAR(field.field.z, z, relative_tolerance(z));
+        CHECK_VECTOR_NEAR(field.field, x, y, z);
     }
 }
 
