@@ -136,13 +136,19 @@ static int configure_accelerometer_magnetometer(uint32_t rate_hz)
     return lsm303dlhc_init(&accelerometer_magnetometer, &i2c_bus, &settings) == IMUFUSE_SENSOR_OK;
 }
 
+/* Half a second of ticks: the delay before a failed chip is tried again. */
+static uint32_t retry_delay_ticks(void)
+{
+    return configured_rate_hz / 2u + 1u;
+}
+
 static void start_sensors(uint32_t rate_hz)
 {
     configured_rate_hz = rate_hz;
     accelerometer_magnetometer_ready = configure_accelerometer_magnetometer(rate_hz);
     gyro_ready = configure_gyro(rate_hz);
-    gyro_retry_ticks = rate_hz / 2u + 1u;
-    accelerometer_magnetometer_retry_ticks = rate_hz / 2u + 1u;
+    gyro_retry_ticks = retry_delay_ticks();
+    accelerometer_magnetometer_retry_ticks = retry_delay_ticks();
     magnetometer_divider = (rate_hz + 219u) / 220u;
     tick_count = 0u;
     health = 0u;
@@ -166,7 +172,7 @@ static int retry_due(uint32_t *ticks)
         (*ticks)--;
         return 0;
     }
-    *ticks = configured_rate_hz / 2u + 1u;
+    *ticks = retry_delay_ticks();
     return 1;
 }
 
