@@ -168,17 +168,14 @@ static st_mems_port magnetometer_port(const imufuse_bus *bus) {
     return port;
 }
 
-imufuse_sensor_status lsm303dlhc_check_identity(const imufuse_bus *bus) {
+/* The identity check of lsm303dlhc.h through the two ports. */
+static imufuse_sensor_status check_identity(const st_mems_port *magnetometer,
+                                            const st_mems_port *accelerometer) {
     static const uint8_t expected[3] = {'H', '4', '3'};
     uint8_t identification[3];
     uint8_t control1;
-    st_mems_port magnetometer, accelerometer;
-    imufuse_sensor_status status;
-    if (!st_mems_bus_is_usable(bus)) {
-        return IMUFUSE_SENSOR_INVALID_ARGUMENT;
-    }
-    magnetometer = magnetometer_port(bus);
-    status = st_mems_read(&magnetometer, MAGNETOMETER_IRA_REG, identification, 3);
+    imufuse_sensor_status status =
+        st_mems_read(magnetometer, MAGNETOMETER_IRA_REG, identification, 3);
     if (status != IMUFUSE_SENSOR_OK) {
         return status;
     }
@@ -188,8 +185,17 @@ imufuse_sensor_status lsm303dlhc_check_identity(const imufuse_bus *bus) {
     }
     /* The accelerometer has no identification register: it must at least
      * acknowledge its address (a NACK is returned as such). */
+    return st_mems_read(accelerometer, ST_MEMS_REGISTER_CTRL_REG1, &control1, 1);
+}
+
+imufuse_sensor_status lsm303dlhc_check_identity(const imufuse_bus *bus) {
+    st_mems_port magnetometer, accelerometer;
+    if (!st_mems_bus_is_usable(bus)) {
+        return IMUFUSE_SENSOR_INVALID_ARGUMENT;
+    }
+    magnetometer = magnetometer_port(bus);
     accelerometer = accelerometer_port(bus);
-    return st_mems_read(&accelerometer, ST_MEMS_REGISTER_CTRL_REG1, &control1, 1);
+    return check_identity(&magnetometer, &accelerometer);
 }
 
 /* The shared control block (st_mems_configure), no interrupt routed
@@ -253,7 +259,7 @@ imufuse_sensor_status lsm303dlhc_init(lsm303dlhc *device, const imufuse_bus *bus
     device->magnetometer = magnetometer_port(bus);
     compute_expected_registers(device);
     compute_scales(device);
-    status = lsm303dlhc_check_identity(bus);
+    status = check_identity(&device->magnetometer, &device->accelerometer);
     if (status == IMUFUSE_SENSOR_OK) {
         status = configure_accelerometer(device);
     }
