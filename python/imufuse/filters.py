@@ -87,10 +87,18 @@ class Filter:
     _core_name = ""
 
     def __init__(self, rate: float, *, precision: str = "float64", **settings: float) -> None:
+        self._attach(precision, self._core_class(precision)(rate, **settings))
+
+    @classmethod
+    def _core_class(cls, precision: str) -> Any:
+        return getattr(core_module(precision), cls._core_name)
+
+    def _attach(self, precision: str, core_filter: Any) -> None:
+        """Run on `core_filter` (a compiled filter of that precision)."""
         self._precision = precision
-        self._filter = getattr(core_module(precision), self._core_name)(rate, **settings)
+        self._filter = core_filter
         # The compiled method itself, so that a streaming call runs no Python.
-        self.update = self._filter.update  # type: ignore[method-assign]
+        self.update = core_filter.update  # type: ignore[method-assign]
 
     # Replaced per instance by the compiled method (same signature); kept for help() and stubs.
     def update(
@@ -196,7 +204,7 @@ class Filter:
     @classmethod
     def default_settings(cls) -> dict[str, Any]:
         """The C core's default settings."""
-        return getattr(_core, cls._core_name).default_settings()
+        return cls._core_class("float64").default_settings()
 
     def reset(self) -> None:
         """Back to initialising (identity); settings are kept."""
@@ -205,9 +213,7 @@ class Filter:
     def copy(self) -> "Filter":
         """An independent copy with the same settings and state."""
         other = object.__new__(type(self))
-        other._precision = self._precision
-        other._filter = self._filter.copy()
-        other.update = other._filter.update  # type: ignore[method-assign]
+        other._attach(self._precision, self._filter.copy())
         return other
 
     __copy__ = copy
@@ -221,12 +227,10 @@ class Filter:
 
     def __setstate__(self, state: tuple) -> None:
         precision, core_state = state
-        core_filter = getattr(core_module(precision), self._core_name).__new__(
-            getattr(core_module(precision), self._core_name))
+        core_class = self._core_class(precision)
+        core_filter = core_class.__new__(core_class)
         core_filter.__setstate__(core_state)
-        self._precision = precision
-        self._filter = core_filter
-        self.update = core_filter.update  # type: ignore[method-assign]
+        self._attach(precision, core_filter)
 
     def __repr__(self) -> str:
         return repr(self._filter)
