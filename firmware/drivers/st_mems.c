@@ -178,9 +178,12 @@ imufuse_sensor_status st_mems_read_fifo(const st_mems_port *port, uint8_t expect
     return IMUFUSE_SENSOR_OK;
 }
 
-imufuse_sensor_status st_mems_read_fifo_sum(const st_mems_port *port, uint8_t expected_fifo_control,
-                                            long sum[3], int16_t newest[3],
-                                            st_mems_fifo_report *report) {
+/* Drain the whole FIFO and sum each axis (32 x 32767 fits a long). The same
+ * checks and failure reporting as st_mems_read_fifo; on a failure mid-way
+ * sum holds the samples read. */
+static imufuse_sensor_status read_fifo_sum(const st_mems_port *port, uint8_t expected_fifo_control,
+                                           long sum[3], int16_t newest[3],
+                                           st_mems_fifo_report *report) {
     size_t level, index, axis;
     int16_t raw[3];
     imufuse_sensor_status status;
@@ -213,7 +216,7 @@ imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t e
     if (mean == NULL) {
         return IMUFUSE_SENSOR_INVALID_ARGUMENT;
     }
-    status = st_mems_read_fifo_sum(port, expected_fifo_control, sum, newest, report);
+    status = read_fifo_sum(port, expected_fifo_control, sum, newest, report);
     if (status != IMUFUSE_SENSOR_OK) {
         return status;
     }

@@ -138,19 +138,11 @@ imufuse_sensor_status st_mems_read_fifo(const st_mems_port *port, uint8_t expect
                                         st_mems_fifo_report *report);
 
 /*
- * Drain the whole FIFO (at most 32 samples, bounded by the level read) and
- * sum each axis (32 x 32767 fits a long): the drivers' per-tick mean. newest
- * gets the last sample's words. The same checks and failure reporting as
- * st_mems_read_fifo; on a failure mid-way sum holds the samples read.
- */
-imufuse_sensor_status st_mems_read_fifo_sum(const st_mems_port *port, uint8_t expected_fifo_control,
-                                            long sum[3], int16_t newest[3],
-                                            st_mems_fifo_report *report);
-
-/*
- * The FIFO drained and averaged: *mean = sum / count x scale (the driver's
- * units per count), newest = the last sample's words. IMUFUSE_SENSOR_NO_DATA
- * when the FIFO was empty; failures as st_mems_read_fifo.
+ * The whole FIFO drained (at most 32 samples, bounded by the level read) and
+ * averaged without a sample buffer: *mean = sum / count x scale (the
+ * driver's units per count), newest = the last sample's words.
+ * IMUFUSE_SENSOR_NO_DATA when the FIFO was empty; failures as
+ * st_mems_read_fifo.
  */
 imufuse_sensor_status st_mems_read_fifo_mean(const st_mems_port *port, uint8_t expected_fifo_control,
                                              imufuse_real scale, imufuse_vec3 *mean,
