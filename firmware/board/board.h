@@ -84,12 +84,8 @@ void board_tick_stop(void);
 /* Queue all `length` bytes for sending, or none (returns 0) when the queue
    has no room: a frame is never cut. Never waits. */
 int board_serial_write(const uint8_t *data, size_t length);
-/* Bytes that board_serial_write() would accept now. */
-size_t board_serial_free(void);
 /* 1 and the next received byte, or 0 when none is waiting. */
 int board_serial_read(uint8_t *byte);
-/* 1 while queued bytes are still being sent. */
-int board_serial_busy(void);
 /* Received bytes lost because the receive queue was full. */
 uint32_t board_serial_receive_overruns(void);
 

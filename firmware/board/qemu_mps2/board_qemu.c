@@ -109,19 +109,9 @@ int board_serial_write(const uint8_t *data, size_t length)
     return 1;
 }
 
-size_t board_serial_free(void)
-{
-    return byte_ring_free(&tx_queue);
-}
-
 int board_serial_read(uint8_t *byte)
 {
     return byte_ring_get(&rx_queue, byte);
-}
-
-int board_serial_busy(void)
-{
-    return tx_active || byte_ring_used(&tx_queue) != 0u;
 }
 
 uint32_t board_serial_receive_overruns(void)
@@ -174,12 +164,6 @@ void timer0_handler(void)
     if (tick_callback) {
         tick_callback();
     }
-}
-
-uint32_t board_qemu_catch_up_ticks(void);
-uint32_t board_qemu_catch_up_ticks(void)
-{
-    return catch_up_ticks;
 }
 
 void timer1_handler(void);

@@ -90,19 +90,9 @@ int board_serial_write(const uint8_t *data, size_t length)
     return 1;
 }
 
-size_t board_serial_free(void)
-{
-    return byte_ring_free(&tx_queue);
-}
-
 int board_serial_read(uint8_t *byte)
 {
     return byte_ring_get(&rx_queue, byte);
-}
-
-int board_serial_busy(void)
-{
-    return byte_ring_used(&tx_queue) != 0u || (USART1->CR1 & USART_CR1_TXEIE) != 0u;
 }
 
 uint32_t board_serial_receive_overruns(void)
