@@ -11,9 +11,7 @@
 #define REGISTER_OUT_TEMP 0x26u
 /* Bits. */
 #define CTRL_REG1_POWER_ON 0x08u          /* PD */
-#define CTRL_REG1_ALL_AXES 0x07u
 #define CTRL_REG3_WATERMARK_ON_INT2 0x04u /* I2_WTM */
-#define CTRL_REG4_BLOCK_DATA_UPDATE 0x80u
 #define CTRL_REG5_OUTPUT_LPF2 0x02u       /* Out_Sel = 10, HPen = 0 */
 #define FIFO_CTRL_STREAM_MODE 0x40u       /* FM[2:0] = 010 */
 /* SPI address byte (datasheet 5.2). */
@@ -104,8 +102,8 @@ static imufuse_sensor_status identify(l3gd20 *device) {
 static void compute_expected_registers(l3gd20 *device) {
     const l3gd20_settings *s = &device->settings;
     st_mems_configuration *configuration = &device->configuration;
-    configuration->control4 = (uint8_t)(((unsigned)s->range << 4) |
-                                        (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u));
+    uint8_t block_data_update = s->block_data_update ? ST_MEMS_CTRL_REG4_BLOCK_DATA_UPDATE : 0u;
+    configuration->control4 = (uint8_t)(((unsigned)s->range << 4) | block_data_update);
     configuration->control5 =
         (uint8_t)(CTRL_REG5_OUTPUT_LPF2 | (s->fifo ? ST_MEMS_CTRL_REG5_FIFO_ENABLE : 0u));
     configuration->fifo_control =
@@ -117,7 +115,7 @@ static void compute_expected_registers(l3gd20 *device) {
 static imufuse_sensor_status configure(l3gd20 *device) {
     const l3gd20_settings *s = &device->settings;
     uint8_t control1 = (uint8_t)(((unsigned)s->rate << 6) | ((unsigned)s->bandwidth << 4) |
-                                 CTRL_REG1_POWER_ON | CTRL_REG1_ALL_AXES);
+                                 CTRL_REG1_POWER_ON | ST_MEMS_CTRL_REG1_ALL_AXES);
     uint8_t control3 = s->watermark_interrupt ? CTRL_REG3_WATERMARK_ON_INT2 : 0u;
     return st_mems_configure(&device->port, control1, control3, &device->configuration);
 }

@@ -7,8 +7,6 @@
 #include <string.h>
 
 /* Accelerometer bits (its registers are the shared block of st_mems.h). */
-#define CTRL_REG1_ALL_AXES 0x07u           /* Zen Yen Xen */
-#define CTRL_REG4_BLOCK_DATA_UPDATE 0x80u
 #define CTRL_REG4_HIGH_RESOLUTION 0x08u
 #define FIFO_CTRL_STREAM_MODE 0x80u        /* FM[1:0] = 10 */
 /* Sub-address bit 7: auto-increment (datasheet 5.1.1). */
@@ -201,8 +199,8 @@ imufuse_sensor_status lsm303dlhc_check_identity(const imufuse_bus *bus) {
 /* The shared control block (st_mems_configure), no interrupt routed
  * (CTRL_REG3_A = 0), the output rate last. */
 static imufuse_sensor_status configure_accelerometer(lsm303dlhc *device) {
-    uint8_t control1 =
-        (uint8_t)(((unsigned)device->settings.accelerometer_rate << 4) | CTRL_REG1_ALL_AXES);
+    uint8_t control1 = (uint8_t)(((unsigned)device->settings.accelerometer_rate << 4) |
+                                 ST_MEMS_CTRL_REG1_ALL_AXES);
     return st_mems_configure(&device->accelerometer, control1, 0, &device->configuration);
 }
 
@@ -225,9 +223,10 @@ static imufuse_sensor_status configure_magnetometer(lsm303dlhc *device) {
 static void compute_expected_registers(lsm303dlhc *device) {
     const lsm303dlhc_settings *s = &device->settings;
     st_mems_configuration *configuration = &device->configuration;
-    configuration->control4 = (uint8_t)(((unsigned)s->accelerometer_range << 4) |
-                                        (s->block_data_update ? CTRL_REG4_BLOCK_DATA_UPDATE : 0u) |
-                                        (s->high_resolution ? CTRL_REG4_HIGH_RESOLUTION : 0u));
+    uint8_t block_data_update = s->block_data_update ? ST_MEMS_CTRL_REG4_BLOCK_DATA_UPDATE : 0u;
+    uint8_t high_resolution = s->high_resolution ? CTRL_REG4_HIGH_RESOLUTION : 0u;
+    configuration->control4 =
+        (uint8_t)(((unsigned)s->accelerometer_range << 4) | block_data_update | high_resolution);
     configuration->control5 = s->accelerometer_fifo ? ST_MEMS_CTRL_REG5_FIFO_ENABLE : 0u;
     configuration->fifo_control =
         s->accelerometer_fifo ? (uint8_t)(FIFO_CTRL_STREAM_MODE | s->accelerometer_fifo_watermark)

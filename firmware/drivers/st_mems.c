@@ -292,14 +292,11 @@ imufuse_sensor_status st_mems_read_per_tick(const st_mems_port *port,
     return status;
 }
 
-/* CTRL_REG1's power-on value: X, Y, Z enabled, no output rate. */
-#define CTRL_REG1_POWERED_DOWN 0x07u
-
 imufuse_sensor_status st_mems_configure(const st_mems_port *port, uint8_t control1,
                                         uint8_t control3,
                                         const st_mems_configuration *configuration) {
     const uint8_t sequence[][2] = {
-        {ST_MEMS_REGISTER_CTRL_REG1, CTRL_REG1_POWERED_DOWN},
+        {ST_MEMS_REGISTER_CTRL_REG1, ST_MEMS_CTRL_REG1_ALL_AXES}, /* no rate: powered down */
         {ST_MEMS_REGISTER_CTRL_REG2, 0},
         {ST_MEMS_REGISTER_CTRL_REG3, control3},
         {ST_MEMS_REGISTER_CTRL_REG4, configuration->control4},
