@@ -11,9 +11,6 @@ using namespace nb::literals;
 
 namespace {
 
-// Row readers for map_rows.
-imufuse_quat quaternion_row(const RowInput &input, Py_ssize_t row) { return input.quat(row); }
-imufuse_vec3 vector_row(const RowInput &input, Py_ssize_t row) { return input.vec3(row); }
 imufuse_mat3 matrix_row(const RowInput &input, Py_ssize_t row) {
     imufuse_mat3 r;
     for (int i = 0; i < 3; ++i)
@@ -22,35 +19,14 @@ imufuse_mat3 matrix_row(const RowInput &input, Py_ssize_t row) {
     return r;
 }
 
-// The one-argument functions: `function` of every row of `object` (rows of `width`, read by
-// `read`); its results (quaternions, vectors or matrices) are rows of `out_width`.
-template <class Read, class Function>
-nb::object map_rows(nb::handle object, Py_ssize_t width, const char *name, Py_ssize_t out_width, Read read,
-                    Function function) {
-    RowInput input(object, width, name);
-    Rows rows = common_rows({&input});
-    Result out(rows, out_width);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        out.put(i, function(read(input, i)));
-    return out.take();
-}
-
 nb::object multiply(nb::handle a, nb::handle b) {
     RowInput qa(a, 4, "a"), qb(b, 4, "b");
-    Rows rows = common_rows({&qa, &qb});
-    Result out(rows, 4);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        out.put(i, imufuse_quat_multiply(qa.quat(row_of(qa, i)), qb.quat(row_of(qb, i))));
-    return out.take();
+    return map_row_pairs(qa, quaternion_row, qb, quaternion_row, 4, imufuse_quat_multiply);
 }
 
 template <class Function> nb::object rotate_with(nb::handle q, nb::handle v, Function function) {
     RowInput quaternion(q, 4, "q"), vector(v, 3, "v");
-    Rows rows = common_rows({&quaternion, &vector});
-    Result out(rows, 3);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        out.put(i, function(quaternion.quat(row_of(quaternion, i)), vector.vec3(row_of(vector, i))));
-    return out.take();
+    return map_row_pairs(quaternion, quaternion_row, vector, vector_row, 3, function);
 }
 
 nb::object conjugate(nb::handle q) { return map_rows(q, 4, "q", 4, quaternion_row, imufuse_quat_conjugate); }
@@ -110,12 +86,7 @@ nb::object slerp(nb::handle a, nb::handle b, nb::handle t) {
 
 nb::object angle_between(nb::handle a, nb::handle b) {
     RowInput qa(a, 4, "a"), qb(b, 4, "b");
-    Rows rows = common_rows({&qa, &qb});
-    Result out(rows, 0);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        *out.row(i) = static_cast<double>(
-            imufuse_quat_angle_between(qa.quat(row_of(qa, i)), qb.quat(row_of(qb, i))));
-    return out.take();
+    return map_row_pairs(qa, quaternion_row, qb, quaternion_row, 0, imufuse_quat_angle_between);
 }
 
 } // namespace

@@ -47,12 +47,7 @@ struct OkMask {
 };
 
 template <class Function> nb::object seed_angle(nb::handle acc, Function function) {
-    RowInput a(acc, 3, "acc");
-    Rows rows = common_rows({&a});
-    Result out(rows, 0);
-    for (Py_ssize_t i = 0; i < rows.count; ++i)
-        *out.row(i) = static_cast<double>(function(a.vec3(i)));
-    return out.take();
+    return map_rows(acc, 3, "acc", 0, vector_row, function);
 }
 
 nb::object tilt_from_accelerometer(nb::handle acc, bool return_ok) {

@@ -48,6 +48,7 @@ public:
         return static_cast<double *>(out_.data) + i * (width_ == 0 ? 1 : width_);
     }
     void put(Py_ssize_t i, imufuse_quat q) { store_quaternion(row(i), q); }
+    void put(Py_ssize_t i, imufuse_real number) { *row(i) = static_cast<double>(number); } // width 0
     void put(Py_ssize_t i, imufuse_vec3 v) { store_vec3(row(i), v); }
     void put(Py_ssize_t i, const imufuse_mat3 &m) { // row-major, 9 numbers
         double *d = row(i);
@@ -67,5 +68,33 @@ private:
     NewArray out_{nb::none(), nullptr};
     double scalar_ = 0.0;
 };
+
+// Row readers for map_rows and map_row_pairs.
+inline imufuse_quat quaternion_row(const RowInput &input, Py_ssize_t row) { return input.quat(row); }
+inline imufuse_vec3 vector_row(const RowInput &input, Py_ssize_t row) { return input.vec3(row); }
+
+// The one-argument functions: `function` of every row of `object` (rows of `width`, read by
+// `read`); its results (numbers, quaternions, vectors or matrices) are rows of `out_width`.
+template <class Read, class Function>
+nb::object map_rows(nb::handle object, Py_ssize_t width, const char *name, Py_ssize_t out_width, Read read,
+                    Function function) {
+    RowInput input(object, width, name);
+    Rows rows = common_rows({&input});
+    Result out(rows, out_width);
+    for (Py_ssize_t i = 0; i < rows.count; ++i)
+        out.put(i, function(read(input, i)));
+    return out.take();
+}
+
+// The two-argument functions: `function` of row i of `a` and of `b` (or of an input's only row).
+template <class ReadA, class ReadB, class Function>
+nb::object map_row_pairs(const RowInput &a, ReadA read_a, const RowInput &b, ReadB read_b, Py_ssize_t out_width,
+                         Function function) {
+    Rows rows = common_rows({&a, &b});
+    Result out(rows, out_width);
+    for (Py_ssize_t i = 0; i < rows.count; ++i)
+        out.put(i, function(read_a(a, row_of(a, i)), read_b(b, row_of(b, i))));
+    return out.take();
+}
 
 } // namespace IMUFUSE_BINDING_NAMESPACE
