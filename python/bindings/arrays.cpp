@@ -174,9 +174,10 @@ namespace {
 
 // The start of numpy's array object as its C API declares it (PyArrayObject_fields in
 // numpy/ndarraytypes.h, the same in NumPy 1.x and 2.x). Reading these fields directly instead
-// of requesting a buffer saves ~0.1-0.2 us per argument of a streaming update. It is used only
-// for exact numpy.ndarray objects whose dtype is the float64 or float32 singleton, and only
-// after the first such array was checked field by field against the buffer protocol.
+// of requesting a buffer saves ~0.1-0.2 us per argument of a streaming update and per small
+// result. Inputs use it only for exact numpy.ndarray objects whose dtype is the float64 or
+// float32 singleton; inputs and results only after the first array was checked field by
+// field against the buffer protocol.
 struct NumpyArrayFields {
     PyObject_HEAD
     char *data;
@@ -221,6 +222,14 @@ bool fields_match_buffer(PyObject *array, const NumpyArrayFields *fields) {
     return same;
 }
 
+// Whether numpy's fields may be read (checked once, on the first array that asks).
+bool numpy_fields_usable(PyObject *array) {
+    if (numpy_layout_matches == -1)
+        numpy_layout_matches =
+            fields_match_buffer(array, reinterpret_cast<const NumpyArrayFields *>(array)) ? 1 : 0;
+    return numpy_layout_matches == 1;
+}
+
 } // namespace
 
 bool RowInput::read_numpy_fields(nb::handle object) {
@@ -233,11 +242,8 @@ bool RowInput::read_numpy_fields(nb::handle object) {
     const NumpyArrayFields *fields = reinterpret_cast<const NumpyArrayFields *>(array);
     if (fields->descr != types.float64 && fields->descr != types.float32)
         return false; // other dtypes, byte orders: the buffer path (and its messages)
-    if (numpy_layout_matches == -1) {
-        numpy_layout_matches = fields_match_buffer(array, fields) ? 1 : 0;
-        if (numpy_layout_matches == 0)
-            return false;
-    }
+    if (!numpy_fields_usable(array))
+        return false;
     is_double_ = fields->descr == types.float64;
     data_ = fields->data;
     set_layout(fields->nd, fields->dimensions, fields->strides);
@@ -287,26 +293,15 @@ PyObject *numpy_attribute(const char *name) {
     return value.release().ptr();
 }
 
-// The start of numpy's array object as its C API declares it (PyArrayObject_fields in
-// ndarraytypes.h, unchanged from NumPy 1.x to 2.x): the header, then the data pointer. Reading
-// it directly saves a buffer request (~0.1-0.2 us) per small result; the layout is checked
-// against the buffer protocol once, and not used if it ever differed.
-struct NumpyArrayStart {
-    PyObject_HEAD
-    char *data;
-};
-
+// The data of a new array: numpy's field (see NumpyArrayFields) or else a buffer request.
 void *array_data(PyObject *array) {
-    static int layout_matches = -1; // -1 not checked yet, 0 no, 1 yes
-    if (layout_matches == 1)
-        return reinterpret_cast<NumpyArrayStart *>(array)->data;
+    if (numpy_fields_usable(array))
+        return reinterpret_cast<const NumpyArrayFields *>(array)->data;
     Py_buffer view;
     if (PyObject_GetBuffer(array, &view, PyBUF_WRITABLE) != 0)
         throw nb::python_error();
     void *data = view.buf;
     PyBuffer_Release(&view); // the array owns the memory
-    if (layout_matches == -1)
-        layout_matches = reinterpret_cast<NumpyArrayStart *>(array)->data == data ? 1 : 0;
     return data;
 }
 
