@@ -18,9 +18,8 @@ from typing import Optional
 
 import numpy as np
 
+from imufuse._scalars import STANDARD_GRAVITY
 from imufuse.evaluation import Estimator, heading_rotation, quaternion_multiply
-
-STANDARD_GRAVITY = 9.80665
 
 
 def _vqf_offline(gyr: np.ndarray, acc: np.ndarray, mag: Optional[np.ndarray], rate: float) -> np.ndarray:

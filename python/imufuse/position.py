@@ -42,18 +42,16 @@ swing, which nothing corrects (no barometer, no floor constraint).
 """
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass, field
 from typing import Any, Optional, Union
 
 import numpy as np
 
+from ._scalars import STANDARD_GRAVITY, is_finite_real
 from .estimate import METHODS
 from .recording import Recording
 
 __all__ = ["track", "TrackResult", "find_stance", "align_heading", "DEFAULT_STANCE"]
-
-STANDARD_GRAVITY = 9.80665  # m/s^2
 
 #: The stance detector's settings, chosen from the physics of walking and MEMS sensors (docs/position.md):
 #: - max_gyro_norm 0.5 rad/s (29 deg/s): a flat foot turns at well under it (tremor, the rolling of the
@@ -283,7 +281,7 @@ def _inputs(data: Union[Recording, tuple]) -> tuple[np.ndarray, np.ndarray, np.n
     if not (isinstance(data, tuple) and len(data) == 3):
         raise ValueError("track() takes a Recording or a tuple (gyr, acc, rate)")
     gyr, acc, rate = data
-    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not np.isfinite(rate) or rate <= 0:
+    if not is_finite_real(rate) or rate <= 0:
         raise ValueError(f"rate must be a positive, finite number of Hz, got {rate!r}")
     recording = Recording(gyr=gyr, acc=acc, rate=float(rate))  # checks the shapes and row counts
     return recording.gyr, recording.acc, np.asarray(recording.time), recording.rate
@@ -293,7 +291,7 @@ def _check_stance_settings(*values: float) -> dict[str, float]:
     names = ("max_gyro_norm", "max_accelerometer_deviation", "min_stance_duration", "max_stance_gap", "swing_margin")
     settings = {}
     for name, value in zip(names, values):
-        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value) or value < 0:
+        if not is_finite_real(value) or value < 0:
             raise ValueError(f"{name} must be a finite number >= 0, got {value!r}")
         settings[name] = float(value)
     return settings
@@ -305,7 +303,7 @@ def _gravity_norm(gyr: np.ndarray, acc: np.ndarray, usable: np.ndarray, given: O
     accelerometer test needs the norm, so it cannot be used to find it); the standard gravity if
     the gyro is never still."""
     if given is not None:
-        if isinstance(given, bool) or not isinstance(given, numbers.Real) or not np.isfinite(given) or given <= 0:
+        if not is_finite_real(given) or given <= 0:
             raise ValueError(f"gravity_norm must be a positive, finite number of m/s^2, got {given!r}")
         return float(given)
     still = usable.copy()

@@ -20,12 +20,12 @@ from typing import Mapping, Optional, Sequence, Union
 
 import numpy as np
 
+from imufuse._scalars import STANDARD_GRAVITY
 from imufuse.io.checks import RecordingFileError, check_time, describe_nan_runs
 from imufuse.recording import Recording
 
 Column = Union[int, str]
 
-STANDARD_GRAVITY = 9.80665  # m/s², the value that defines the unit g (CGPM 1901)
 
 GYRO_UNITS = {"rad/s": 1.0, "deg/s": math.pi / 180.0, "dps": math.pi / 180.0, "°/s": math.pi / 180.0}
 ACCELEROMETER_UNITS = {"m/s^2": 1.0, "m/s²": 1.0, "m/s2": 1.0, "g": STANDARD_GRAVITY, "mg": STANDARD_GRAVITY / 1000}

@@ -27,10 +27,10 @@ from typing import Optional, Tuple
 
 import numpy as np
 
+from .._scalars import STANDARD_GRAVITY  # m/s² per g, the unit the accelerometer datasheet uses
 from .temperature import TemperatureProfile, TemperatureSensorModel
 
 DEGREE = np.pi / 180.0
-STANDARD_GRAVITY = 9.80665  # m/s² per g, the unit the accelerometer datasheet uses
 MICROTESLA_PER_GAUSS = 100.0
 
 

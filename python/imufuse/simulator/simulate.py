@@ -6,6 +6,7 @@ from typing import Callable, Optional, Union
 
 import numpy as np
 
+from .._scalars import is_finite_real
 from ..recording import Recording
 from .. import numpy_quaternion as quat
 from .earth import EarthModel
@@ -58,7 +59,7 @@ def simulate_trajectory(trajectory: Union[Trajectory, Callable], seconds: float 
 
 
 def _check_seconds(seconds) -> float:
-    if isinstance(seconds, bool) or not isinstance(seconds, numbers.Real) or not np.isfinite(seconds) or seconds <= 0:
+    if not is_finite_real(seconds) or seconds <= 0:
         raise ValueError(f"seconds must be a positive, finite duration, got {seconds!r}")
     return float(seconds)
 
@@ -66,7 +67,7 @@ def _check_seconds(seconds) -> float:
 def _check_rate(rate, sensor: SensorModel) -> float:
     if rate is None:
         return sensor.rate
-    if isinstance(rate, bool) or not isinstance(rate, numbers.Real) or not np.isfinite(rate) or rate <= 0:
+    if not is_finite_real(rate) or rate <= 0:
         raise ValueError(f"rate must be a positive, finite number of Hz, got {rate!r}")
     return float(rate)
 
