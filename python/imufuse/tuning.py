@@ -26,8 +26,8 @@ from imufuse.recording import Recording
 # An estimator factory: (method, params) -> Estimator. The default runs imufuse.estimate.
 EstimatorFactory = Callable[[str, Mapping[str, Any]], Estimator]
 
-LOG_SPAN = 10.0
-REFINE = 4  # one parameter: the fine grid has 2·REFINE + 1 points over the two coarse cells around the best  # bounds spanning at least this factor (with a positive lower bound) are searched in log scale
+LOG_SPAN = 10.0  # bounds spanning at least this factor (with a positive lower bound) are searched in log scale
+REFINE = 4  # one parameter: the fine grid has 2·REFINE + 1 points over the two coarse cells around the best
 
 
 @dataclass
@@ -148,12 +148,11 @@ class _Objective:
 
     def __call__(self, batch: Sequence[dict[str, float]]) -> list[float]:
         keys = [tuple(sorted(p.items())) for p in batch]
-        todo = [p for p, k in zip(batch, keys) if k not in self.cache]
-        tasks = [(p, i) for p in todo for i in range(self.trials)]
+        todo = [(k, p) for p, k in zip(batch, keys) if k not in self.cache]
+        tasks = [(p, i) for _, p in todo for i in range(self.trials)]
         values = (self.pool.map(_trial_error, tasks, chunksize=1) if self.pool else list(map(_trial_error, tasks)))
-        for j, p in enumerate(todo):
+        for j, (key, _) in enumerate(todo):
             results = values[j * self.trials:(j + 1) * self.trials]
-            key = tuple(sorted(p.items()))
             errors = [error for error, _ in results]
             reasons = [reason for _, reason in results if reason]
             if reasons:
