@@ -53,9 +53,7 @@ class Recording:
         if self.time is None:
             self.time = np.arange(n, dtype=np.float64) / self.rate
         else:
-            self.time = np.asarray(self.time, dtype=np.float64).reshape(-1)
-            if len(self.time) != n:
-                raise ValueError(f"recording {self.name!r}: time has {len(self.time)} entries, gyr has {n}")
+            self.time = self._per_sample(np.asarray(self.time, dtype=np.float64), "time")
         if self.mag is not None:
             self.mag = _as_rows(self.mag, 3, "mag", n)
         if self.reference_quaternion is not None:
@@ -63,13 +61,16 @@ class Recording:
         if self.reference_position is not None:
             self.reference_position = _as_rows(self.reference_position, 3, "reference_position", n)
         if self.temperature is not None:
-            self.temperature = np.asarray(self.temperature, dtype=np.float64).reshape(-1)
-            if len(self.temperature) != n:
-                raise ValueError(f"recording {self.name!r}: temperature has {len(self.temperature)} entries, gyr has {n}")
+            self.temperature = self._per_sample(np.asarray(self.temperature, dtype=np.float64), "temperature")
         if self.movement is not None:
-            self.movement = np.asarray(self.movement).reshape(-1).astype(bool)
-            if len(self.movement) != n:
-                raise ValueError(f"recording {self.name!r}: movement has {len(self.movement)} entries, gyr has {n}")
+            self.movement = self._per_sample(np.asarray(self.movement), "movement").astype(bool)
+
+    def _per_sample(self, values: np.ndarray, what: str) -> np.ndarray:
+        """`values` as one entry per sample, (N,)."""
+        column = values.reshape(-1)
+        if len(column) != len(self.gyr):
+            raise ValueError(f"recording {self.name!r}: {what} has {len(column)} entries, gyr has {len(self.gyr)}")
+        return column
 
     def __len__(self) -> int:
         return len(self.gyr)
