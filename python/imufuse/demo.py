@@ -72,13 +72,13 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 def output_folder(requested: Path | None) -> Path:
     """The folder for figures: as asked, else ./out/demo, else (read-only working folder) a temporary one."""
-    for folder in ([requested] if requested else [Path("out") / "demo"]):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            return folder
-        except OSError:
-            if requested:
-                raise CommandError(f"cannot create {folder}") from None
+    folder = requested or Path("out") / "demo"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        return folder
+    except OSError:
+        if requested:
+            raise CommandError(f"cannot create {folder}") from None
     return Path(tempfile.mkdtemp(prefix="imufuse-demo-"))
 
 
@@ -124,12 +124,13 @@ def write_figures(folder: Path, trials: Sequence[Any], results: Sequence[Any]) -
     from imufuse import plots
 
     first = trials[0]
+    count = 0
     for dimensions in ("9D", "6D"):
         chosen = [r for r in results if r.label.endswith(dimensions)]
         if chosen:
             plots.methods_over_time(first, chosen, folder / f"methods_{dimensions}.png",
                                     title=f"total error, {dimensions}: {first.name}")
-    count = 2 if len(results) and any(r.label.endswith("9D") for r in results) else 1
+            count += 1
     main = next(r for r in results if r.label.startswith(f"imufuse {FEATURED}"))
     trial = main.trials[0]
     plots.error_over_time(first, trial.series, folder / f"{FEATURED}_error.png", f"{main.label}: {first.name}")
