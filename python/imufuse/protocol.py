@@ -164,6 +164,7 @@ class ProtocolError(ValueError):
 # ----------------------------------------------------------------------------
 
 _F32 = struct.Struct("<f")
+FLOAT32_MAX = 3.4028234663852886e38  # the largest finite binary32 (C's FLT_MAX)
 
 
 def float32(x: float) -> float:
@@ -431,7 +432,7 @@ def _check_command(command: Command) -> int:
         return Result.BAD_ARGUMENT
     if c == CommandId.RATE and command.rate_hz == 0:
         return Result.BAD_ARGUMENT
-    if c == CommandId.GAIN and not (0.0 <= command.gain <= 3.4028234663852886e38):
+    if c == CommandId.GAIN and not (0.0 <= command.gain <= FLOAT32_MAX):
         return Result.BAD_ARGUMENT
     return Result.OK
 
@@ -776,7 +777,7 @@ def parse_text_line(line: str) -> TextLine:
         body = stripped[1:].strip()
         reply = _parse_reply(body)
         return reply if reply is not None else TextComment(body)
-    fields = [f for f in stripped.split(";")]
+    fields = stripped.split(";")
     if len(fields) == 7 and fields[6].strip() == "":
         fields = fields[:6]
     if len(fields) != 6:
@@ -1048,7 +1049,7 @@ def _parse_argument(command: Command, arguments: List[str]) -> int:
             return Result.BAD_ARGUMENT
         command.format = FORMAT_NAMES.index(lowered)
     elif c == CommandId.RATE:
-        if not argument.isdigit() or not argument.isascii() or not 1 <= int(argument) <= 65535:
+        if not argument.isdigit() or not 1 <= int(argument) <= 65535:
             return Result.BAD_ARGUMENT
         command.rate_hz = int(argument)
     elif c == CommandId.GAIN:
