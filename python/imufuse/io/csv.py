@@ -71,6 +71,11 @@ def _is_number(text: str) -> bool:
     return True
 
 
+def _cells(line: str, delimiter: str) -> list[str]:
+    """The cells of a line; the delimiter " " stands for any run of whitespace."""
+    return line.split() if delimiter == " " else line.split(delimiter)
+
+
 def _split_lines(path: Path, delimiter: Optional[str]) -> tuple[dict[str, str], Optional[list[str]], list[str], int, str]:
     """(comment facts, header cells or None, data lines, line number of the first data line, delimiter)."""
     try:
@@ -91,7 +96,7 @@ def _split_lines(path: Path, delimiter: Optional[str]) -> tuple[dict[str, str], 
         raise RecordingFileError(path, "no data (the file is empty or only comments)")
     if delimiter is None:
         delimiter = next((d for d in (",", ";", "\t") if d in lines[first]), " ")
-    cells = [cell.strip() for cell in lines[first].split(delimiter)] if delimiter != " " else lines[first].split()
+    cells = [cell.strip() for cell in _cells(lines[first], delimiter)]
     header: Optional[list[str]] = None
     if not all(_is_number(cell) for cell in cells if cell):
         header = cells
@@ -106,7 +111,7 @@ def _parse_rows(path: Path, lines: list[str], first_line: int, delimiter: str, w
     """The data rows as floats; empty cells become NaN. A short or non-numeric row is named by its line."""
     table = np.empty((len(lines), width))
     for i, line in enumerate(lines):
-        cells = line.split(delimiter) if delimiter != " " else line.split()
+        cells = _cells(line, delimiter)
         if len(cells) != width:
             what = "truncated?" if i == len(lines) - 1 else "malformed"
             raise RecordingFileError(path, f"line {first_line + i}: {len(cells)} values, expected {width} ({what})")
@@ -200,7 +205,7 @@ def read_csv(path: "str | Path", *, columns: Optional[Mapping[str, Union[Column,
     if duplicates not in ("drop", "error"):
         raise ValueError(f"duplicates must be 'drop' or 'error', got {duplicates!r}")
     facts, header, lines, first_line, delimiter = _split_lines(path, delimiter)
-    width = len(header) if header is not None else len(lines[0].split(delimiter) if delimiter != " " else lines[0].split())
+    width = len(header) if header is not None else len(_cells(lines[0], delimiter))
     table = _parse_rows(path, lines, first_line, delimiter, width)
 
     chosen, header_units = _choose_columns(path, header, width, columns)
@@ -229,10 +234,10 @@ def read_csv(path: "str | Path", *, columns: Optional[Mapping[str, Union[Column,
         if unit_of_mag is not None and unit_of_mag.lower() in MAGNETOMETER_UNITS:
             unit_of_mag = "uT"
     nominal = _nominal_rate(path, rate, facts, time)
-    movement = pick("movement")
+    movement, temperature = pick("movement"), pick("temperature")
     recording = Recording(
         gyr=gyr, acc=acc, rate=nominal, time=time, mag=mag,
-        temperature=None if pick("temperature") is None else pick("temperature")[:, 0],
+        temperature=None if temperature is None else temperature[:, 0],
         reference_quaternion=pick("quaternion"), reference_position=pick("position"),
         movement=None if movement is None else np.nan_to_num(movement[:, 0]) != 0,
         name=name or path.stem,
