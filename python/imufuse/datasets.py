@@ -52,3 +52,23 @@ def broad_dir() -> Path:
 def gait_walk_csv() -> Path:
     """The x-io foot-mounted walk (NGIMU, 400 Hz, deg/s and g)."""
     return require("gait/short_walk.csv")
+
+
+def broad_excerpt(count: int, start: int = 3000):
+    """`count` samples from `start` of a BROAD trial with fast motion (one whose name says "fast"), as a
+    Recording with its optical reference; None when no BROAD trial is there. The QEMU test and the MCU
+    benchmark replay it, so that every filter has work to do."""
+    from imufuse.io import load
+    from imufuse.recording import Recording
+
+    folder = data_dir() / "broad"
+    files = sorted(folder.glob("*.hdf5")) if folder.is_dir() else []
+    if not files:
+        return None
+    chosen = next((f for f in files if "fast" in f.name), files[0])
+    trial = load(chosen)
+    start = min(start, max(0, len(trial) - count))
+    part = slice(start, start + count)
+    return Recording(trial.gyr[part], trial.acc[part], trial.rate, mag=trial.mag[part],
+                     reference_quaternion=trial.reference_quaternion[part],
+                     name=f"BROAD {chosen.name} [{start}:{start + len(trial.gyr[part])}]")

@@ -16,7 +16,6 @@ from __future__ import annotations
 import os
 import shutil
 import socket
-import struct
 import subprocess
 import threading
 import time
@@ -25,6 +24,8 @@ from typing import List, Optional
 
 import numpy as np
 import pytest
+
+from imufuse.io import write_replay
 
 REPO = Path(__file__).resolve().parents[2]
 FIRMWARE = REPO / "firmware"
@@ -42,10 +43,6 @@ RATE_HZ = 2000          # tick rate in QEMU; the filters use the replay's dt
 TOLERANCE_RAD = 1e-5
 QEMU_TIMEOUT_S = 120.0
 
-REPLAY_MAGIC = b"IMUFRPL1"
-REPLAY_HAS_MAGNETOMETER = 1
-REPLAY_HAS_TEMPERATURE = 2
-
 # protocol filter number -> (class in imufuse._core_float, main gain setting)
 FILTERS = {
     0: ("Classic", "weight"),
@@ -60,19 +57,13 @@ FILTERS = {
 def load_samples(n: int):
     """float32 gyro, accelerometer, magnetometer, dt: a BROAD trial from
     $IMUFUSE_DATA/broad when present, otherwise a seeded synthetic motion."""
-    data = Path(os.environ.get("IMUFUSE_DATA", REPO.parent / "shared" / "data")) / "broad"
-    files = sorted(data.glob("*.hdf5")) if data.is_dir() else []
-    if files:
-        from imufuse import io
-        # A trial with fast rotations, so that every filter has work to do.
-        chosen = next((f for f in files if "fast" in f.name), files[0])
-        recording = io.load(chosen)
-        rate = recording.rate
-        start = min(3000, max(0, len(recording.gyr) - n))
-        gyr = recording.gyr[start:start + n].astype(np.float32)
-        acc = recording.acc[start:start + n].astype(np.float32)
-        mag = recording.mag[start:start + n].astype(np.float32)
-        source = f"BROAD {chosen.name} [{start}:{start + n}]"
+    from imufuse.datasets import broad_excerpt
+
+    excerpt = broad_excerpt(n)
+    if excerpt is not None:
+        rate = excerpt.rate
+        gyr, acc, mag = (x.astype(np.float32) for x in (excerpt.gyr, excerpt.acc, excerpt.mag))
+        source = excerpt.name
     else:
         rate = 285.714
         rng = np.random.default_rng(4)
@@ -90,18 +81,6 @@ def load_samples(n: int):
     mag[300:303] = np.nan
     dt[400] = 0.0
     return gyr, acc, mag, dt, rate, source
-
-
-def write_replay(path: Path, gyr, acc, mag, dt, with_magnetometer: bool) -> None:
-    n = len(gyr)
-    records = np.empty((n, 11), dtype="<f4")
-    records[:, 0:3] = gyr
-    records[:, 3:6] = acc
-    records[:, 6:9] = mag if with_magnetometer else np.nan
-    records[:, 9] = np.nan  # no temperature in BROAD
-    records[:, 10] = dt
-    flags = REPLAY_HAS_MAGNETOMETER if with_magnetometer else 0
-    path.write_bytes(REPLAY_MAGIC + struct.pack("<II", n, flags) + records.tobytes())
 
 
 # ---------------------------------------------------------------- QEMU
@@ -309,7 +288,7 @@ def samples():
 def test_firmware_matches_host_float_build(elf, samples, tmp_path, with_magnetometer):
     gyr, acc, mag, dt, rate, source = samples
     replay = tmp_path / "replay.bin"
-    write_replay(replay, gyr, acc, mag, dt, with_magnetometer)
+    write_replay(replay, gyr, acc, dt, mag if with_magnetometer else None)
     board = Board(elf, replay)
     try:
         session = Session(board)
@@ -372,7 +351,7 @@ def test_firmware_text_mode_and_commands(elf, samples, tmp_path):
     gyr, acc, mag, dt, rate, _ = samples
     n = 300
     replay = tmp_path / "replay.bin"
-    write_replay(replay, gyr[:n], acc[:n], mag[:n], dt[:n], True)
+    write_replay(replay, gyr[:n], acc[:n], dt[:n], mag[:n])
     board = Board(elf, replay)
     try:
         def typed(line: str, expect: str, timeout: float = 10.0) -> str:
@@ -463,7 +442,7 @@ def test_firmware_gyro_calibration(elf, tmp_path, moving):
     bias = np.array([0.02, -0.015, 0.01])
     gyr, acc, mag, dt = rest_samples(n, rate, bias, moving)
     replay = tmp_path / "replay.bin"
-    write_replay(replay, gyr, acc, mag, dt, True)
+    write_replay(replay, gyr, acc, dt, mag)
     board = Board(elf, replay)
     try:
         session = Session(board)

@@ -3,6 +3,7 @@
     load(path)            one file -> Recording (.hdf5/.h5 or .mat: BROAD layout; .csv: generic CSV)
     load_trials(paths)    files and folders -> Trials (a list of Recording, with notes on what was skipped)
     save(recording, path) .hdf5/.h5 (BROAD layout plus time/temperature) or .csv; load() reads both back
+    write_replay(path, ...) the replay file of the QEMU board (imufuse.io.replay)
 
 Every reader returns the one in-memory type, imufuse.recording.Recording, in the units of docs/conventions.md.
 A file that cannot be read raises RecordingFileError (a ValueError) whose message names the file and the
@@ -18,10 +19,11 @@ from imufuse.io.broad import HDF5_SUFFIXES, MAT_SUFFIXES, read_broad, read_trial
 from imufuse.io.checks import RecordingFileError
 from imufuse.io.csv import read_csv, write_csv
 from imufuse.io.native import write_hdf5
+from imufuse.io.replay import write_replay
 from imufuse.recording import Recording
 
 __all__ = ["load", "load_trials", "save", "Trials", "RecordingFileError", "read_broad", "read_csv",
-           "write_csv", "write_hdf5", "SUFFIXES"]
+           "write_csv", "write_hdf5", "write_replay", "SUFFIXES"]
 
 CSV_SUFFIXES = (".csv",)
 SUFFIXES = HDF5_SUFFIXES + MAT_SUFFIXES + CSV_SUFFIXES
