@@ -41,6 +41,7 @@ pytestmark = pytest.mark.skipif(
 SAMPLES = 1500          # per filter and mode: a few seconds of emulation and decoding
 RATE_HZ = 2000          # tick rate in QEMU; the filters use the replay's dt
 TOLERANCE_RAD = 1e-5
+POSITION_TOLERANCE = 1e-4  # m and m/s, after the whole replay
 QEMU_TIMEOUT_S = 120.0
 
 # protocol filter number -> (class in imufuse._core_float, main gain setting)
@@ -251,6 +252,25 @@ def angle_between(q1: np.ndarray, q2: np.ndarray) -> np.ndarray:
     return 2.0 * np.arctan2(np.linalg.norm(v, axis=1), np.abs(w))
 
 
+def check_positions(frames, orientations, host_q, acc, dt, rate, name) -> None:
+    """The position frames (every few samples) are the core's dead reckoning of the board's
+    orientations: equal to the host float build's DeadReckoning fed the host's orientations
+    (identical where the orientations are bit-exact; classic's last-ulp atan differences
+    stay far below the bound)."""
+    from imufuse import _core_float, protocol
+
+    positions = [f for f in frames if isinstance(f, protocol.Position)]
+    assert positions, (name, "no position frames")
+    row_of_time = {o.timestamp_us: i for i, o in enumerate(orientations)}
+    rows = np.array([row_of_time[f.timestamp_us] for f in positions])
+    host_position, host_velocity = _core_float.DeadReckoning(rate).update(
+        host_q, acc.astype(np.float64), dt.astype(np.float64), return_velocity=True)
+    board_position = np.array([f.position for f in positions])
+    board_velocity = np.array([f.velocity for f in positions])
+    assert np.abs(board_position - host_position[rows]).max() <= POSITION_TOLERANCE, name
+    assert np.abs(board_velocity - host_velocity[rows]).max() <= POSITION_TOLERANCE, name
+
+
 def missing_rows(raw, gyr) -> list:
     """Which replayed samples have no raw-sample frame (for failure messages)."""
     received = {tuple(np.float32(r.gyro)) for r in raw}
@@ -338,6 +358,7 @@ def test_firmware_matches_host_float_build(elf, samples, tmp_path, with_magnetom
             report.append(f"{name}{'' if gain is None else f' gain {gain}'}: max {error.max():.2e} rad, "
                           f"{100 * exact:.1f}% bit-exact")
             assert error.max() <= TOLERANCE_RAD, report[-1]
+            check_positions(frames, orientations, host_q, acc, dt, rate, name)
         assert session.decoder.counters.bad_crc == 0
         assert session.decoder.counters.frames_lost == 0
         print(f"\n{source}, {'9D' if with_magnetometer else '6D'}: " + "; ".join(report))
