@@ -60,6 +60,12 @@ from pathlib import Path
 
 import numpy as np
 
+from imufuse.datasets import broad_excerpt
+from imufuse.io import write_replay
+from imufuse.numpy_quaternion import normalise, rotate_inverse
+from imufuse.recording import Recording
+from imufuse.simulator import simulate
+
 REPO = Path(__file__).resolve().parents[2]
 CLOCK_HZ = 72e6
 CPI_FACTOR = 1.25
@@ -78,17 +84,8 @@ FUSION_ISSUE_FIGURES = "6D 197, 9D 251"
 TRACE_UPDATES = 20        # bench/mcu/harness.c
 TARGET_6D = 150           # Madgwick, Mahony, complementary 6D, with input checks
 TARGET_9D_RATIO = 2.5     # every 9D <= 2.5 x its 6D
+SIMULATED_RATE_HZ = 285.714  # BROAD's rate, for the fallback motion
 SANE_INCLINATION_DEG = 5.0  # final inclination error that still counts as tracking the motion
-
-
-@dataclass
-class Recording:
-    gyr: np.ndarray
-    acc: np.ndarray
-    mag: np.ndarray
-    dt: np.ndarray
-    source: str
-    final_reference: np.ndarray | None  # true [w x y z] at the last sample (optical, if finite)
 
 
 @dataclass
@@ -117,68 +114,26 @@ class ImageResult:
 # ---- the recording ----
 
 def load_samples(n: int) -> Recording:
-    """float32 gyro/acc/mag/dt of a BROAD trial, or a seeded synthetic motion."""
-    data = Path(os.environ.get("IMUFUSE_DATA", REPO.parent / "shared" / "data")) / "broad"
-    files = sorted(data.glob("*.hdf5")) if data.is_dir() else []
-    if files:
-        import h5py
-        chosen = next((f for f in files if "fast" in f.name), files[0])
-        with h5py.File(chosen, "r") as h:
-            rate = float(np.asarray(h.attrs["sampling_rate"]).reshape(-1)[0])
-            gyr = np.asarray(h["imu_gyr"][3000:3000 + n], dtype=np.float32)
-            acc = np.asarray(h["imu_acc"][3000:3000 + n], dtype=np.float32)
-            mag = np.asarray(h["imu_mag"][3000:3000 + n], dtype=np.float32)
-            reference = np.asarray(h["opt_quat"][3000 + len(gyr) - 1], dtype=float)
-        source = f"BROAD {chosen.name}, samples 3000..{3000 + len(gyr)}"
-        final_reference = reference if np.all(np.isfinite(reference)) else None
-    else:
-        rate = 285.714
-        gyr, acc, mag, final_reference = synthetic_motion(n, rate)
-        source = "synthetic motion (no BROAD recordings found)"
-    dt = np.full(len(gyr), 1.0 / rate, dtype=np.float32)
-    return Recording(gyr, acc, mag, dt, source, final_reference)
+    """The samples the bench replays: an excerpt of a BROAD trial with fast motion
+    (imufuse.datasets.broad_excerpt), or without BROAD the simulator's handheld motion at
+    BROAD's rate, whose truth is then the reference."""
+    excerpt = broad_excerpt(n)
+    if excerpt is not None:
+        return excerpt
+    simulated = simulate("handheld", seconds=n / SIMULATED_RATE_HZ, rate=SIMULATED_RATE_HZ)
+    simulated.name = "the simulator's handheld motion (no BROAD recordings found)"
+    return simulated
 
 
-def quaternion_product(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    w1, x1, y1, z1 = a
-    w2, x2, y2, z2 = b
-    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+def final_reference(recording: Recording) -> np.ndarray | None:
+    """The reference orientation at the last sample, or None where the optical system lost it."""
+    q = recording.reference_quaternion[-1]
+    return q if np.all(np.isfinite(q)) else None
 
 
-def synthetic_motion(n: int, rate: float):
-    """A seeded rotation whose gyro, accelerometer (gravity only) and magnetometer agree:
-    the orientation is the gyro integrated exactly (constant rate over each sample), the
-    other two are earth's up and field seen from it, with noise; and the final orientation."""
-    rng = np.random.default_rng(7)
-    t = np.arange(n) / rate
-    gyr = np.stack([np.sin(2 * t), np.cos(1.3 * t), 0.5 * np.sin(0.7 * t)], 1)
-    q = np.array([1.0, 0.0, 0.0, 0.0])
-    acc = np.empty((n, 3))
-    mag = np.empty((n, 3))
-    for i in range(n):
-        angle = np.linalg.norm(gyr[i]) / rate
-        axis = gyr[i] / max(np.linalg.norm(gyr[i]), 1e-12)
-        q = quaternion_product(q, np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis]))
-        acc[i] = 9.81 * up_in_sensor(q)
-        mag[i] = to_sensor(q, np.array([0.0, 20.0, -40.0]))
-    acc += rng.normal(0, 0.05, (n, 3))
-    mag += rng.normal(0, 0.3, (n, 3))
-    return gyr.astype(np.float32), acc.astype(np.float32), mag.astype(np.float32), q
-
-
-def to_sensor(q: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """An earth vector in sensor coordinates: q* (x) v (x) q."""
-    conjugate = q * np.array([1.0, -1.0, -1.0, -1.0])
-    return quaternion_product(quaternion_product(conjugate, np.concatenate([[0.0], v])), q)[1:]
-
-
-def write_replay(path: Path, recording: Recording) -> None:
-    records = np.empty((len(recording.gyr), 11), dtype="<f4")
-    records[:, 0:3], records[:, 3:6], records[:, 6:9] = recording.gyr, recording.acc, recording.mag
-    records[:, 9] = np.nan
-    records[:, 10] = recording.dt
-    path.write_bytes(b"IMUFRPL1" + struct.pack("<II", len(records), 1) + records.tobytes())
+def replay_file(path: Path, recording: Recording) -> None:
+    dt = np.full(len(recording), 1.0 / recording.rate)
+    write_replay(path, recording.gyr, recording.acc, dt, recording.mag)
 
 
 # ---- running the image and reading its output ----
@@ -455,17 +410,11 @@ def code_sizes(map_file: Path) -> dict[str, int]:
     return dict(sizes)
 
 
-def up_in_sensor(q: np.ndarray) -> np.ndarray:
-    """The third row of the rotation matrix of q (sensor -> earth): earth's up axis in
-    sensor coordinates."""
-    w, x, y, z = q / np.linalg.norm(q)
-    return np.array([2 * (x * z - w * y), 2 * (w * x + y * z), 1 - 2 * (x * x + y * y)])
-
-
 def inclination_error_deg(q: np.ndarray | None, reference: np.ndarray | None) -> float:
     if q is None or reference is None or not np.all(np.isfinite(q)):
         return float("nan")
-    cosine = np.clip(up_in_sensor(q) @ up_in_sensor(reference), -1.0, 1.0)
+    up = np.array([0.0, 0.0, 1.0])
+    cosine = np.clip(rotate_inverse(normalise(q), up) @ rotate_inverse(normalise(reference), up), -1.0, 1.0)
     return float(np.degrees(np.arccos(cosine)))
 
 
@@ -486,7 +435,7 @@ def table_row(label: str, mode: str, row: Measurement, reference, code: tuple[in
 
 
 def print_preamble(recording: Recording, ours: ImageResult, reference_name: str) -> None:
-    print(f"Cortex-M4F instruction counts under QEMU mps2-an386, -icount shift=0 ({recording.source}).")
+    print(f"Cortex-M4F instruction counts under QEMU mps2-an386, -icount shift=0 ({recording.name}).")
     print(f"Calibration: {ours.per_tick:.3f} instructions per SysTick count; resolution "
           f"{ours.resolution:.3f} instructions per update; two runs identical: "
           f"{'yes' if ours.deterministic else 'NO'}.")
@@ -599,11 +548,11 @@ def main() -> int:
     fusion_elf, fusion_note = (None, "--no-fusion") if args.no_fusion else fusion_image(args.build_dir.resolve())
     with tempfile.TemporaryDirectory(prefix="imufuse-mcu-") as tmp:
         replay = Path(tmp) / "replay.bin"
-        write_replay(replay, recording)
+        replay_file(replay, recording)
         ours = measure_image(args.elf, replay, not args.no_trace)
         fusion = measure_image(fusion_elf, replay, not args.no_trace, "fusion") if fusion_elf else None
-    reference = recording.final_reference
-    reference_name = "the reference (optical, or the synthetic truth) at the last sample"
+    reference = final_reference(recording)
+    reference_name = "the reference (optical, or the simulator's truth) at the last sample"
     if reference is None:  # the optical reference lost the markers there
         reference, reference_name = ours.rows[("madgwick", "6D")].quaternion, "imufuse Madgwick 6D's"
     print_preamble(recording, ours, reference_name)
